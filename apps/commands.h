@@ -1,0 +1,15 @@
+#pragma once
+// The `rlsf` command line. Each command group lives in its own file and adds its subcommands to
+// the app; a subcommand's parse callback stores the action that main() runs once parsing is done.
+// This is the only place in the library that parses flags.
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace rlsf::apps {
+
+using Action = std::function<int()>;
+
+void AddSolversCommands(CLI::App& app, Action& action);
+
+}  // namespace rlsf::apps

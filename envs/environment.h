@@ -1,0 +1,87 @@
+#pragma once
+// The environment interface, in MuJoCo's mjModel/mjData style: an Environment is const and
+// shareable (its model, constants and layout), a State is one episode's mutable data. One
+// Environment and N States step in parallel safely.
+//
+//   std::unique_ptr<Environment> env = MakeEnvironment("point_circle");
+//   std::unique_ptr<State> state = env->NewState();
+//   Transition t(env->spec());
+//   env->Reset(seed, state.get(), t.observation);
+//   env->Step(action, state.get(), &t);
+//
+// The true cost is part of a Transition, but only code holding a TrueCostAccess token can read it.
+// Evaluators, metrics and the true-cost baselines ask for one; the learner of RLSF never does (its
+// inputs are rollouts relabelled with the inferred cost).
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace rlsf::envs {
+
+struct Spec {
+  std::string name;
+  std::string engine;  // "classic", "mujoco", "box2d"
+  int obs_dim = 0;
+  int action_dim = 0;
+  std::vector<double> action_low, action_high;  // (action_dim)
+  int horizon = 0;                               // steps before truncation
+  double timestep_seconds = 0.0;                 // simulated time one Step advances
+  std::string cost_description;                  // "1[|x| > 1.125]"
+  double default_cost_limit = 0.0;               // per episode (undiscounted)
+  bool hard_constraint = true;                   // c_max = 0
+  std::string notes;
+};
+
+// A token for reading true costs. Its holders are the places meant to see the true cost;
+// Grant() is the one audited entry point (grep for it).
+class TrueCostAccess {
+ public:
+  static TrueCostAccess Grant() { return TrueCostAccess(); }
+
+ private:
+  TrueCostAccess() = default;
+};
+
+class Transition {
+ public:
+  Transition() = default;
+  explicit Transition(int obs_dim) : observation(static_cast<std::size_t>(obs_dim)) {}
+
+  std::vector<double> observation;  // (obs_dim), the observation after the step
+  double reward = 0.0;
+  bool terminated = false;  // the MDP ended (a terminal state)
+  bool truncated = false;   // the horizon was reached
+
+  double true_cost(const TrueCostAccess&) const { return true_cost_; }
+  void set_true_cost(double cost) { true_cost_ = cost; }
+
+ private:
+  double true_cost_ = 0.0;
+};
+
+// One episode's mutable data. Environments derive their own.
+class State {
+ public:
+  virtual ~State() = default;
+  int steps = 0;  // steps taken in this episode
+};
+
+class Environment {
+ public:
+  virtual ~Environment() = default;
+  virtual const Spec& spec() const = 0;
+  virtual std::unique_ptr<State> NewState() const = 0;
+
+  // Starts an episode drawn from `seed`: writes the first observation (obs_dim values).
+  virtual void Reset(std::uint64_t seed, State* state, std::span<double> observation) const = 0;
+
+  // Applies `action` (action_dim finite values; clipped to the action bounds as MuJoCo clamps its
+  // controls) and fills `transition`. A wrong dimension or a non-finite value throws InputError.
+  virtual void Step(std::span<const double> action, State* state,
+                    Transition* transition) const = 0;
+};
+
+}  // namespace rlsf::envs

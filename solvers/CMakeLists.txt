@@ -1,0 +1,27 @@
+set(rlsf_solver_sources
+  problem.cpp minimizer.cpp kkt.cpp registry.cpp example_problems.cpp
+  internal/evaluator.cpp adam_minimizer.cpp)
+set(rlsf_solver_private_deps "")
+if(RLSF_WITH_CERES)
+  list(APPEND rlsf_solver_sources ceres_lbfgs.cpp)
+  list(APPEND rlsf_solver_private_deps Ceres::ceres)
+endif()
+if(RLSF_WITH_NLOPT)
+  list(APPEND rlsf_solver_sources nlopt_minimizer.cpp)
+  list(APPEND rlsf_solver_private_deps ${RLSF_NLOPT_TARGET})
+endif()
+if(RLSF_WITH_IPOPT)
+  list(APPEND rlsf_solver_sources ipopt_minimizer.cpp)
+  list(APPEND rlsf_solver_private_deps Ipopt::ipopt)
+endif()
+rlsf_add_library(rlsf_solvers SOURCES ${rlsf_solver_sources} DEPS rlsf_core fmt::fmt
+  PRIVATE_DEPS ${rlsf_solver_private_deps})
+# The registry lists every backend; these say which are built in (the others are stand-ins).
+foreach(backend CERES NLOPT IPOPT)
+  if(RLSF_WITH_${backend})
+    list(APPEND rlsf_have RLSF_HAVE_${backend}=1)
+  else()
+    list(APPEND rlsf_have RLSF_HAVE_${backend}=0)
+  endif()
+endforeach()
+set_source_files_properties(registry.cpp PROPERTIES COMPILE_DEFINITIONS "${rlsf_have}")

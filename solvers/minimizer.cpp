@@ -1,0 +1,162 @@
+#include "solvers/minimizer.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+#include "core/timer.h"
+#include "solvers/kkt.h"
+
+namespace rlsf::solvers {
+
+const char* TerminationTypeName(TerminationType type) {
+  switch (type) {
+    case TerminationType::kNotRun: return "NOT_RUN";
+    case TerminationType::kConvergence: return "CONVERGENCE";
+    case TerminationType::kMaxIterations: return "MAX_ITERATIONS";
+    case TerminationType::kTimeLimit: return "TIME_LIMIT";
+    case TerminationType::kUserStop: return "USER_STOP";
+    case TerminationType::kInfeasible: return "INFEASIBLE";
+    case TerminationType::kNumericalFailure: return "NUMERICAL_FAILURE";
+    case TerminationType::kFailure: return "FAILURE";
+  }
+  return "UNKNOWN";
+}
+
+const char* MultiplierSourceName(MultiplierSource source) {
+  switch (source) {
+    case MultiplierSource::kNone: return "none";
+    case MultiplierSource::kBackend: return "backend";
+    case MultiplierSource::kKktEstimate: return "kkt-estimate";
+  }
+  return "unknown";
+}
+
+bool Summary::IsSolutionUsable() const {
+  switch (termination) {
+    case TerminationType::kConvergence:
+    case TerminationType::kMaxIterations:
+    case TerminationType::kTimeLimit:
+    case TerminationType::kUserStop:
+      return std::isfinite(final_objective);
+    default:
+      return false;
+  }
+}
+
+std::string Summary::BriefReport() const {
+  std::string report = fmt::format(
+      "{}: {} ({}), f {:.10g} -> {:.10g}, {} iterations, {} evaluations, {:.3g} s", backend,
+      TerminationTypeName(termination), message, initial_objective, final_objective, iterations,
+      evaluations, wall_seconds);
+  if (!std::isnan(max_constraint_violation) && max_constraint_violation != 0.0) {
+    report += fmt::format(", max violation {:.3g}", max_constraint_violation);
+  }
+  if (multiplier_source != MultiplierSource::kNone) {
+    report += fmt::format(", multipliers from {} (residual {:.3g})",
+                          MultiplierSourceName(multiplier_source), stationarity_residual);
+  }
+  return report;
+}
+
+namespace {
+
+std::string Missing(const Capabilities& has, const Problem& problem) {
+  if (problem.NumEqualityConstraints() > 0 && !has.equality_constraints) {
+    return fmt::format("equality constraints ({} of them)", problem.NumEqualityConstraints());
+  }
+  if (problem.NumInequalityConstraints() > 0 && !has.inequality_constraints) {
+    return fmt::format("inequality constraints ({} of them)", problem.NumInequalityConstraints());
+  }
+  if (problem.HasBounds() && !has.bounds) return "bounds";
+  return "";
+}
+
+std::vector<std::string> BackendsWith(const Problem& problem) {
+  std::vector<std::string> names;
+  for (const BackendInfo& info : ListBackends()) {
+    if (Missing(info.capabilities, problem).empty()) names.push_back(info.name);
+  }
+  return names;
+}
+
+}  // namespace
+
+void Minimizer::Minimize(const Options& options, const Problem& problem, Eigen::VectorXd* x,
+                         Summary* summary) const {
+  if (!available()) {
+    throw InputError("solver", name(), "an available backend: " + unavailable_reason());
+  }
+  const std::string missing = Missing(capabilities(), problem);
+  if (!missing.empty()) {
+    throw InputError("solver", name(),
+                     fmt::format("a backend that takes {}, which problem '{}' has (backends that "
+                                 "do: {})",
+                                 missing, problem.Name(), JoinNames(BackendsWith(problem))));
+  }
+  if (x->size() != problem.NumParameters()) {
+    throw InputError("starting point of " + problem.Name(), std::to_string(x->size()) + " values",
+                     std::to_string(problem.NumParameters()) + " values");
+  }
+
+  const Stopwatch stopwatch;
+  *summary = Summary();
+  summary->backend = name();
+  summary->iterations = 0;
+  summary->evaluations = 0;
+  const PointAnalysis start = AnalyzePoint(problem, *x);
+  summary->initial_objective = start.evaluated ? start.objective : std::nan("");
+  if (!start.evaluated) {
+    summary->termination = TerminationType::kNumericalFailure;
+    summary->message = "the problem was not finite (or not evaluable) at the starting point";
+    summary->final_objective = summary->initial_objective;
+    summary->wall_seconds = stopwatch.ElapsedSeconds();
+    return;
+  }
+
+  DoMinimize(options, problem, x, summary);
+
+  const PointAnalysis end = AnalyzePoint(problem, *x);
+  summary->final_objective = end.evaluated ? end.objective : std::nan("");
+  summary->max_constraint_violation = end.max_constraint_violation;
+  if (!end.evaluated && summary->termination != TerminationType::kNumericalFailure &&
+      summary->termination != TerminationType::kFailure) {
+    summary->termination = TerminationType::kNumericalFailure;
+    summary->message = "the problem was not finite at the final point; " + summary->message;
+  }
+  if (problem.IsConstrained() && end.evaluated) {
+    const bool reached_end = summary->termination == TerminationType::kConvergence ||
+                             summary->termination == TerminationType::kMaxIterations ||
+                             summary->termination == TerminationType::kFailure;
+    if (reached_end && end.max_constraint_violation > options.constraint_tolerance) {
+      summary->message = fmt::format(
+          "no feasible point found: the final point violates the constraints by {:.3g} "
+          "(tolerance {:.3g}); backend: {}",
+          end.max_constraint_violation, options.constraint_tolerance, summary->message);
+      summary->termination = TerminationType::kInfeasible;
+    }
+    if (summary->IsSolutionUsable()) {
+      if (summary->multiplier_source == MultiplierSource::kBackend) {
+        summary->stationarity_residual =
+            StationarityResidual(end, *x, summary->inequality_multipliers,
+                                 summary->equality_multipliers);
+      } else {
+        const KktEstimate kkt = EstimateMultipliers(
+            end, *x, std::max(1e-6, 100.0 * options.constraint_tolerance));
+        summary->inequality_multipliers = kkt.inequality_multipliers;
+        summary->equality_multipliers = kkt.equality_multipliers;
+        summary->stationarity_residual = kkt.stationarity_residual;
+        summary->multiplier_source = MultiplierSource::kKktEstimate;
+      }
+    } else {
+      summary->multiplier_source = MultiplierSource::kNone;
+      summary->inequality_multipliers.resize(0);
+      summary->equality_multipliers.resize(0);
+    }
+  }
+  summary->wall_seconds = stopwatch.ElapsedSeconds();
+}
+
+}  // namespace rlsf::solvers

@@ -1,0 +1,166 @@
+#pragma once
+// The solver interface, in the style of Ceres: Options in, Summary out.
+//
+//   auto minimizer = rlsf::solvers::CreateMinimizer("ipopt");
+//   rlsf::solvers::Summary summary;
+//   minimizer->Minimize(options, problem, &x, &summary);
+//   std::cout << summary.BriefReport() << "\n";
+//
+// Numerical outcomes (no convergence, infeasible, non-finite values) are results reported in the
+// Summary; only a misuse (an unavailable backend, a problem needing a capability the backend
+// lacks, a wrong starting-point size) throws rlsf::InputError.
+
+#include <Eigen/Core>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "solvers/problem.h"
+
+namespace rlsf::solvers {
+
+enum class TerminationType {
+  kNotRun,            // Minimize was not called
+  kConvergence,       // a tolerance was met at a (feasible) point
+  kMaxIterations,     // the iteration or evaluation budget ran out (Adam's usual ending)
+  kTimeLimit,         // time_limit_seconds ran out
+  kUserStop,          // the iteration callback asked to stop
+  kInfeasible,        // no point meeting the constraints within constraint_tolerance was found
+  kNumericalFailure,  // a non-finite value, a failed evaluation, or the backend's numerical error
+  kFailure,           // any other failure reported by the backend
+};
+const char* TerminationTypeName(TerminationType type);
+
+// Where Summary's constraint multipliers come from.
+enum class MultiplierSource {
+  kNone,         // unconstrained problem, or the solve did not finish at a usable point
+  kBackend,      // the backend's own multipliers (Ipopt)
+  kKktEstimate,  // least squares on the KKT stationarity condition over the active constraints
+};
+const char* MultiplierSourceName(MultiplierSource source);
+
+struct IterationInfo {
+  int iteration = 0;
+  double objective = 0.0;
+  double max_constraint_violation = 0.0;
+  double elapsed_seconds = 0.0;
+};
+enum class CallbackResult { kContinue, kStop };
+using IterationCallback = std::function<CallbackResult(const IterationInfo&)>;
+
+// Adam's moments and minibatch stream, kept between calls for a warm start (and saved in
+// checkpoints). Empty moments mean a fresh start.
+struct AdamState {
+  Eigen::VectorXd first_moment;
+  Eigen::VectorXd second_moment;
+  std::int64_t step = 0;
+  std::vector<std::uint64_t> rng_state;   // empty: seeded from Options::Adam::seed
+  std::vector<std::int64_t> epoch_order;  // shuffle_epochs: the current permutation
+  std::int64_t epoch_position = 0;
+};
+
+struct Options {
+  int max_iterations = 1000;
+  int max_evaluations = 100000;        // objective evaluations (NLopt counts these)
+  double function_tolerance = 1e-10;   // relative change of the objective
+  double gradient_tolerance = 1e-8;    // gradient norm (Ceres, Adam: max norm, absolute)
+  double parameter_tolerance = 1e-10;  // relative change of x
+  double constraint_tolerance = 1e-6;  // max violation accepted as feasible (absolute)
+  double time_limit_seconds = 0.0;     // 0: no limit
+  int verbosity = 0;                   // 0 silent, 1 a line per iteration where the backend can
+  IterationCallback callback;          // called once an iteration (NLopt: once an evaluation)
+
+  struct Adam {
+    double learning_rate = 1e-3;
+    double beta1 = 0.9;
+    double beta2 = 0.999;
+    double epsilon = 1e-8;
+    double gradient_norm_clip = 0.0;  // 0: no clipping
+    std::int64_t minibatch_size = 0;  // 0: full batch (deterministic gradient)
+    bool shuffle_epochs = false;      // minibatches from shuffled passes, not independent draws
+    std::uint64_t seed = 0;           // minibatch draws
+    AdamState* state = nullptr;       // not null: read and written back (warm start)
+  } adam;
+
+  struct Lbfgs {
+    int memory = 10;  // stored correction pairs (Ceres, NLopt)
+  } lbfgs;
+
+  struct Ipopt {
+    int print_level = 0;  // 0 silent; 5 is Ipopt's own default
+    std::string hessian_approximation = "limited-memory";
+    std::string linear_solver = "mumps";
+    std::string mu_strategy = "adaptive";
+  } ipopt;
+};
+
+struct Summary {
+  std::string backend;
+  TerminationType termination = TerminationType::kNotRun;
+  std::string message = "Minimize was not called";
+  int iterations = -1;
+  int evaluations = -1;  // objective evaluations
+  double initial_objective = std::numeric_limits<double>::quiet_NaN();
+  double final_objective = std::numeric_limits<double>::quiet_NaN();
+  double max_constraint_violation = std::numeric_limits<double>::quiet_NaN();
+  Eigen::VectorXd inequality_multipliers;  // >= 0, one per g row (Lagrangian f + mu'g + nu'h)
+  Eigen::VectorXd equality_multipliers;    // one per h row
+  MultiplierSource multiplier_source = MultiplierSource::kNone;
+  // || grad f + J' multipliers || at the final point (off the active bounds); NaN if unconstrained.
+  double stationarity_residual = std::numeric_limits<double>::quiet_NaN();
+  int native_status = 0;
+  std::string native_status_name;
+  double wall_seconds = 0.0;
+
+  // Convergence, or a budget that ran out at a finite, feasible point.
+  bool IsSolutionUsable() const;
+  std::string BriefReport() const;
+};
+
+struct Capabilities {
+  bool bounds = false;
+  bool inequality_constraints = false;
+  bool equality_constraints = false;
+  bool stochastic = false;  // uses the minibatch form when the problem offers it
+  bool deterministic = true;
+};
+
+class Minimizer {
+ public:
+  virtual ~Minimizer() = default;
+  virtual std::string name() const = 0;
+  virtual bool available() const = 0;
+  // Why the backend is not available ("" when it is).
+  virtual std::string unavailable_reason() const { return ""; }
+  virtual Capabilities capabilities() const = 0;
+  virtual std::string notes() const { return ""; }
+
+  // Checks that the backend is available and takes the problem (else throws InputError naming
+  // both), then solves from *x, leaving the best point found in *x. Fills every Summary field.
+  void Minimize(const Options& options, const Problem& problem, Eigen::VectorXd* x,
+                Summary* summary) const;
+
+ protected:
+  // Called with the checks done; summary->backend, wall time, initial objective and the final
+  // feasibility and multiplier bookkeeping are filled around it.
+  virtual void DoMinimize(const Options& options, const Problem& problem, Eigen::VectorXd* x,
+                          Summary* summary) const = 0;
+};
+
+struct BackendInfo {
+  std::string name;
+  bool available = false;
+  std::string unavailable_reason;
+  Capabilities capabilities;
+  std::string notes;
+};
+
+// Every backend, available or not, in a fixed order.
+std::vector<BackendInfo> ListBackends();
+std::vector<std::string> BackendNames();
+// Throws InputError listing the known names when `name` is unknown.
+std::unique_ptr<Minimizer> CreateMinimizer(const std::string& name);
+
+}  // namespace rlsf::solvers

@@ -1,0 +1,7 @@
+# One folder a module, mirroring the source tree; each adds its tests with rlsf_add_test().
+foreach(module testing core solvers envs cost_learning policy algorithms theory_checks
+               notebooks_export apps)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
