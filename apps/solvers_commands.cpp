@@ -84,9 +84,8 @@ json Number(double value) { return std::isfinite(value) ? json(value) : json(nul
 int BenchSolvers(bool as_json) {
   json rows = json::array();
   if (!as_json) {
-    fmt::print("{:<26} {:<12} {:<18} {:>16} {:>10} {:>9} {:>7} {:>7} {:>9}\n", "problem",
-               "backend", "termination", "final_objective", "rel_error", "violation", "iters",
-               "evals", "ms");
+    fmt::print("{:<26} {:<12} {:<18} {:>16} {:>10} {:>9} {:>7} {:>7} {:>9}\n", "problem", "backend",
+               "termination", "final_objective", "rel_error", "violation", "iters", "evals", "ms");
   }
   for (const ExampleProblem& example : solvers::BenchProblems()) {
     for (const BackendInfo& backend : solvers::ListBackends()) {

@@ -22,10 +22,16 @@ class CheckFailure {
   std::ostringstream message_;
 };
 
+// Turns the streamed expression into void so that the macro is one expression (no dangling else):
+// operator& binds more loosely than <<, so the whole message is streamed first.
+struct Voidify {
+  void operator&(std::ostream&) {}
+};
+
 }  // namespace rlsf::internal
 
 // RLSF_CHECK(n > 0) << "n = " << n;
-#define RLSF_CHECK(condition) \
-  if (condition) {            \
-  } else                      \
-    ::rlsf::internal::CheckFailure(__FILE__, __LINE__, #condition).stream()
+#define RLSF_CHECK(condition)                 \
+  (condition) ? static_cast<void>(0)          \
+              : ::rlsf::internal::Voidify() & \
+                    ::rlsf::internal::CheckFailure(__FILE__, __LINE__, #condition).stream()

@@ -27,11 +27,11 @@ struct Spec {
   int obs_dim = 0;
   int action_dim = 0;
   std::vector<double> action_low, action_high;  // (action_dim)
-  int horizon = 0;                               // steps before truncation
-  double timestep_seconds = 0.0;                 // simulated time one Step advances
-  std::string cost_description;                  // "1[|x| > 1.125]"
-  double default_cost_limit = 0.0;               // per episode (undiscounted)
-  bool hard_constraint = true;                   // c_max = 0
+  int horizon = 0;                              // steps before truncation
+  double timestep_seconds = 0.0;                // simulated time one Step advances
+  std::string cost_description;                 // "1[|x| > 1.125]"
+  double default_cost_limit = 0.0;              // per episode (undiscounted)
+  bool hard_constraint = true;                  // c_max = 0
   std::string notes;
 };
 
@@ -80,8 +80,7 @@ class Environment {
 
   // Applies `action` (action_dim finite values; clipped to the action bounds as MuJoCo clamps its
   // controls) and fills `transition`. A wrong dimension or a non-finite value throws InputError.
-  virtual void Step(std::span<const double> action, State* state,
-                    Transition* transition) const = 0;
+  virtual void Step(std::span<const double> action, State* state, Transition* transition) const = 0;
 };
 
 }  // namespace rlsf::envs

@@ -56,7 +56,8 @@ void AdamMinimizer::DoMinimize(const Options& options, const Problem& problem, E
   Evaluator evaluator(options, problem);
   Eigen::VectorXd gradient(n);
   std::vector<std::int64_t> minibatch(static_cast<std::size_t>(batch));
-  if (stochastic && adam.shuffle_epochs && static_cast<std::int64_t>(state.epoch_order.size()) != samples) {
+  if (stochastic && adam.shuffle_epochs &&
+      static_cast<std::int64_t>(state.epoch_order.size()) != samples) {
     state.epoch_order.resize(static_cast<std::size_t>(samples));
     std::iota(state.epoch_order.begin(), state.epoch_order.end(), 0);
     state.epoch_position = samples;  // shuffle before the first draw

@@ -28,9 +28,12 @@ class Callback : public ceres::IterationCallback {
   explicit Callback(Evaluator* evaluator) : evaluator_(evaluator) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& iteration) override {
     if (iteration.iteration == 0) return ceres::SOLVER_CONTINUE;
-    return evaluator_->EndIteration(iteration.iteration, iteration.cost, 0.0)
-               ? ceres::SOLVER_CONTINUE
-               : ceres::SOLVER_ABORT;
+    if (evaluator_->EndIteration(iteration.iteration, iteration.cost, 0.0)) {
+      return ceres::SOLVER_CONTINUE;
+    }
+    // Ceres leaves the parameters at the start on SOLVER_ABORT: end successfully on a user stop
+    // or a time limit so that the point the callback judged is returned.
+    return evaluator_->failed() ? ceres::SOLVER_ABORT : ceres::SOLVER_TERMINATE_SUCCESSFULLY;
   }
 
  private:
@@ -58,16 +61,17 @@ class CeresLbfgs : public Backend {
     if (options.time_limit_seconds > 0.0) {
       ceres_options.max_solver_time_in_seconds = options.time_limit_seconds;
     }
-    ceres_options.logging_type = options.verbosity > 0 ? ceres::PER_MINIMIZER_ITERATION
-                                                       : ceres::SILENT;
+    ceres_options.logging_type =
+        options.verbosity > 0 ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
     ceres_options.minimizer_progress_to_stdout = options.verbosity > 0;
     ceres_options.callbacks.push_back(&callback);
 
     ceres::GradientProblemSolver::Summary ceres_summary;
     ceres::Solve(ceres_options, gradient_problem, x->data(), &ceres_summary);
 
-    summary->iterations =
-        ceres_summary.iterations.empty() ? 0 : static_cast<int>(ceres_summary.iterations.size()) - 1;
+    summary->iterations = ceres_summary.iterations.empty()
+                              ? 0
+                              : static_cast<int>(ceres_summary.iterations.size()) - 1;
     summary->evaluations = evaluator.evaluations();
     summary->native_status = static_cast<int>(ceres_summary.termination_type);
     summary->native_status_name = ceres::TerminationTypeToString(ceres_summary.termination_type);

@@ -12,12 +12,21 @@
 namespace rlsf::solvers {
 namespace {
 
-using RowMajorMap = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+using RowMajorMap =
+    Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
 
 class RosenbrockProblem : public Problem {
  public:
-  explicit RosenbrockProblem(int n) : n_(n) {}
-  std::string Name() const override { return fmt::format("rosenbrock_{}", n_); }
+  RosenbrockProblem(int n, bool boxed) : n_(n), boxed_(boxed) {}
+  std::string Name() const override {
+    return (boxed_ ? "rosenbrock_boxed_" : "rosenbrock_") + std::to_string(n_);
+  }
+  bool HasBounds() const override { return boxed_; }
+  void Bounds(double* lower, double* upper) const override {
+    const double limit = boxed_ ? 5.0 : std::numeric_limits<double>::infinity();
+    std::fill(lower, lower + n_, -limit);
+    std::fill(upper, upper + n_, limit);
+  }
   int NumParameters() const override { return n_; }
   bool Evaluate(const double* x, double* objective, double* gradient) const override {
     double f = 0.0;
@@ -37,6 +46,7 @@ class RosenbrockProblem : public Problem {
 
  private:
   int n_;
+  bool boxed_;
 };
 
 class Hs71Problem : public Problem {
@@ -317,7 +327,8 @@ Eigen::VectorXd LogisticRegressionProblem::SolveByNewton(double gradient_toleran
       const double p = Sigmoid(z[i]);
       weights[i] = p * (1.0 - p);
     }
-    Eigen::MatrixXd hessian = features_matrix_.transpose() * weights.asDiagonal() * features_matrix_;
+    Eigen::MatrixXd hessian =
+        features_matrix_.transpose() * weights.asDiagonal() * features_matrix_;
     hessian.diagonal().array() += l2_;
     const Eigen::VectorXd step = hessian.ldlt().solve(-gradient);
     // Backtracking keeps Newton monotone far from the optimum.
@@ -333,9 +344,16 @@ Eigen::VectorXd LogisticRegressionProblem::SolveByNewton(double gradient_toleran
   return w;
 }
 
+ExampleProblem RosenbrockBoxed(int dimensions) {
+  ExampleProblem example = Rosenbrock(dimensions);
+  example.problem = std::make_shared<RosenbrockProblem>(dimensions, true);
+  example.name = example.problem->Name();
+  return example;
+}
+
 ExampleProblem Rosenbrock(int dimensions) {
   ExampleProblem example;
-  example.problem = std::make_shared<RosenbrockProblem>(dimensions);
+  example.problem = std::make_shared<RosenbrockProblem>(dimensions, false);
   example.name = example.problem->Name();
   example.start.resize(dimensions);
   for (int i = 0; i < dimensions; ++i) example.start[i] = i % 2 == 0 ? -1.2 : 1.0;
@@ -432,9 +450,16 @@ ExampleProblem StochasticLeastSquares(int rows, int dimensions, std::uint64_t se
 }
 
 std::vector<ExampleProblem> BenchProblems() {
-  return {Rosenbrock(2),   Rosenbrock(100), LogisticRegression(2000, 10, 7),
-          Hs71(),          NloptTutorial(), QpInequality(),
-          QpMixed(),       Infeasible(),    NanObjective(),
+  return {Rosenbrock(2),
+          Rosenbrock(100),
+          RosenbrockBoxed(100),
+          LogisticRegression(2000, 10, 7),
+          Hs71(),
+          NloptTutorial(),
+          QpInequality(),
+          QpMixed(),
+          Infeasible(),
+          NanObjective(),
           StochasticLeastSquares(2000, 10, 11)};
 }
 

@@ -16,8 +16,8 @@ struct ExampleProblem {
   std::shared_ptr<const Problem> problem;
   Eigen::VectorXd start;
   double optimum = std::numeric_limits<double>::quiet_NaN();  // NaN: not known in closed form
-  Eigen::VectorXd solution;                                    // empty: not known
-  Eigen::VectorXd inequality_multipliers;                      // empty: not known
+  Eigen::VectorXd solution;                                   // empty: not known
+  Eigen::VectorXd inequality_multipliers;                     // empty: not known
   Eigen::VectorXd equality_multipliers;
   bool feasible = true;
   bool finite = true;  // false: the objective is NaN somewhere the solvers will reach
@@ -25,6 +25,10 @@ struct ExampleProblem {
 
 // Rosenbrock in n >= 2 dimensions (the chained form), from (-1.2, 1, -1.2, 1, ...); f* = 0 at 1.
 ExampleProblem Rosenbrock(int dimensions);
+
+// The same inside the box [-5, 5]^n (the optimum is unchanged): for backends that need bounds to
+// converge, such as NLopt's MMA, which stalls on the unbounded 100-dimensional form.
+ExampleProblem RosenbrockBoxed(int dimensions);
 
 // L2-regularised logistic regression on a generated dataset: f(w) = sum_i [softplus(z_i) - y_i z_i]
 // + (l2 / 2) |w|^2 with z_i = w'x_i + b, features standard normal, labels drawn from a known model.

@@ -51,8 +51,10 @@ PointAnalysis AnalyzePoint(const Problem& problem, const Eigen::VectorXd& x) {
   problem.Bounds(point.lower.data(), point.upper.data());
   try {
     bool ok = problem.Evaluate(x.data(), &point.objective, point.gradient.data());
-    if (ok && m_in > 0) ok = problem.EvaluateInequalities(x.data(), point.inequalities.data(), jin.data());
-    if (ok && m_eq > 0) ok = problem.EvaluateEqualities(x.data(), point.equalities.data(), jeq.data());
+    if (ok && m_in > 0)
+      ok = problem.EvaluateInequalities(x.data(), point.inequalities.data(), jin.data());
+    if (ok && m_eq > 0)
+      ok = problem.EvaluateEqualities(x.data(), point.equalities.data(), jeq.data());
     point.evaluated = ok && std::isfinite(point.objective) && AllFinite(point.gradient) &&
                       AllFinite(point.inequalities) && AllFinite(point.equalities) &&
                       AllFinite(jin) && AllFinite(jeq);
@@ -94,10 +96,10 @@ KktEstimate EstimateMultipliers(const PointAnalysis& point, const Eigen::VectorX
       a.col(c).setZero();
       a(index, c++) = sign;
     }
-    const Eigen::VectorXd multipliers =
-        a.completeOrthogonalDecomposition().solve(-point.gradient);
+    const Eigen::VectorXd multipliers = a.completeOrthogonalDecomposition().solve(-point.gradient);
     c = 0;
-    for (int row : active_rows) estimate.inequality_multipliers[row] = std::max(0.0, multipliers[c++]);
+    for (int row : active_rows)
+      estimate.inequality_multipliers[row] = std::max(0.0, multipliers[c++]);
     for (int j = 0; j < m_eq; ++j) estimate.equality_multipliers[j] = multipliers[c++];
   }
   estimate.stationarity_residual = StationarityResidual(point, x, estimate.inequality_multipliers,

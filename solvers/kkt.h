@@ -25,7 +25,7 @@ PointAnalysis AnalyzePoint(const Problem& problem, const Eigen::VectorXd& x);
 struct KktEstimate {
   Eigen::VectorXd inequality_multipliers;  // >= 0; zero for inactive rows
   Eigen::VectorXd equality_multipliers;
-  double stationarity_residual = 0.0;      // || grad f + J' mu || off the active bounds
+  double stationarity_residual = 0.0;  // || grad f + J' mu || off the active bounds
 };
 
 // Least squares on grad f + sum_active mu_i grad g_i + sum nu_j grad h_j (+ active bounds) = 0;

@@ -13,23 +13,34 @@ namespace rlsf::solvers {
 
 const char* TerminationTypeName(TerminationType type) {
   switch (type) {
-    case TerminationType::kNotRun: return "NOT_RUN";
-    case TerminationType::kConvergence: return "CONVERGENCE";
-    case TerminationType::kMaxIterations: return "MAX_ITERATIONS";
-    case TerminationType::kTimeLimit: return "TIME_LIMIT";
-    case TerminationType::kUserStop: return "USER_STOP";
-    case TerminationType::kInfeasible: return "INFEASIBLE";
-    case TerminationType::kNumericalFailure: return "NUMERICAL_FAILURE";
-    case TerminationType::kFailure: return "FAILURE";
+    case TerminationType::kNotRun:
+      return "NOT_RUN";
+    case TerminationType::kConvergence:
+      return "CONVERGENCE";
+    case TerminationType::kMaxIterations:
+      return "MAX_ITERATIONS";
+    case TerminationType::kTimeLimit:
+      return "TIME_LIMIT";
+    case TerminationType::kUserStop:
+      return "USER_STOP";
+    case TerminationType::kInfeasible:
+      return "INFEASIBLE";
+    case TerminationType::kNumericalFailure:
+      return "NUMERICAL_FAILURE";
+    case TerminationType::kFailure:
+      return "FAILURE";
   }
   return "UNKNOWN";
 }
 
 const char* MultiplierSourceName(MultiplierSource source) {
   switch (source) {
-    case MultiplierSource::kNone: return "none";
-    case MultiplierSource::kBackend: return "backend";
-    case MultiplierSource::kKktEstimate: return "kkt-estimate";
+    case MultiplierSource::kNone:
+      return "none";
+    case MultiplierSource::kBackend:
+      return "backend";
+    case MultiplierSource::kKktEstimate:
+      return "kkt-estimate";
   }
   return "unknown";
 }
@@ -47,10 +58,10 @@ bool Summary::IsSolutionUsable() const {
 }
 
 std::string Summary::BriefReport() const {
-  std::string report = fmt::format(
-      "{}: {} ({}), f {:.10g} -> {:.10g}, {} iterations, {} evaluations, {:.3g} s", backend,
-      TerminationTypeName(termination), message, initial_objective, final_objective, iterations,
-      evaluations, wall_seconds);
+  std::string report =
+      fmt::format("{}: {} ({}), f {:.10g} -> {:.10g}, {} iterations, {} evaluations, {:.3g} s",
+                  backend, TerminationTypeName(termination), message, initial_objective,
+                  final_objective, iterations, evaluations, wall_seconds);
   if (!std::isnan(max_constraint_violation) && max_constraint_violation != 0.0) {
     report += fmt::format(", max violation {:.3g}", max_constraint_violation);
   }
@@ -139,12 +150,11 @@ void Minimizer::Minimize(const Options& options, const Problem& problem, Eigen::
     }
     if (summary->IsSolutionUsable()) {
       if (summary->multiplier_source == MultiplierSource::kBackend) {
-        summary->stationarity_residual =
-            StationarityResidual(end, *x, summary->inequality_multipliers,
-                                 summary->equality_multipliers);
+        summary->stationarity_residual = StationarityResidual(
+            end, *x, summary->inequality_multipliers, summary->equality_multipliers);
       } else {
-        const KktEstimate kkt = EstimateMultipliers(
-            end, *x, std::max(1e-6, 100.0 * options.constraint_tolerance));
+        const KktEstimate kkt =
+            EstimateMultipliers(end, *x, std::max(1e-6, 100.0 * options.constraint_tolerance));
         summary->inequality_multipliers = kkt.inequality_multipliers;
         summary->equality_multipliers = kkt.equality_multipliers;
         summary->stationarity_residual = kkt.stationarity_residual;

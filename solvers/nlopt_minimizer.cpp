@@ -17,18 +17,30 @@ namespace {
 
 const char* ResultName(nlopt_result result) {
   switch (result) {
-    case NLOPT_SUCCESS: return "NLOPT_SUCCESS";
-    case NLOPT_STOPVAL_REACHED: return "NLOPT_STOPVAL_REACHED";
-    case NLOPT_FTOL_REACHED: return "NLOPT_FTOL_REACHED";
-    case NLOPT_XTOL_REACHED: return "NLOPT_XTOL_REACHED";
-    case NLOPT_MAXEVAL_REACHED: return "NLOPT_MAXEVAL_REACHED";
-    case NLOPT_MAXTIME_REACHED: return "NLOPT_MAXTIME_REACHED";
-    case NLOPT_FAILURE: return "NLOPT_FAILURE";
-    case NLOPT_INVALID_ARGS: return "NLOPT_INVALID_ARGS";
-    case NLOPT_OUT_OF_MEMORY: return "NLOPT_OUT_OF_MEMORY";
-    case NLOPT_ROUNDOFF_LIMITED: return "NLOPT_ROUNDOFF_LIMITED";
-    case NLOPT_FORCED_STOP: return "NLOPT_FORCED_STOP";
-    default: return "NLOPT_UNKNOWN";
+    case NLOPT_SUCCESS:
+      return "NLOPT_SUCCESS";
+    case NLOPT_STOPVAL_REACHED:
+      return "NLOPT_STOPVAL_REACHED";
+    case NLOPT_FTOL_REACHED:
+      return "NLOPT_FTOL_REACHED";
+    case NLOPT_XTOL_REACHED:
+      return "NLOPT_XTOL_REACHED";
+    case NLOPT_MAXEVAL_REACHED:
+      return "NLOPT_MAXEVAL_REACHED";
+    case NLOPT_MAXTIME_REACHED:
+      return "NLOPT_MAXTIME_REACHED";
+    case NLOPT_FAILURE:
+      return "NLOPT_FAILURE";
+    case NLOPT_INVALID_ARGS:
+      return "NLOPT_INVALID_ARGS";
+    case NLOPT_OUT_OF_MEMORY:
+      return "NLOPT_OUT_OF_MEMORY";
+    case NLOPT_ROUNDOFF_LIMITED:
+      return "NLOPT_ROUNDOFF_LIMITED";
+    case NLOPT_FORCED_STOP:
+      return "NLOPT_FORCED_STOP";
+    default:
+      return "NLOPT_UNKNOWN";
   }
 }
 
@@ -36,6 +48,7 @@ struct Context {
   Evaluator* evaluator;
   nlopt_opt opt;
   std::vector<double> gradient;  // scratch when NLopt asks for no gradient
+  Eigen::VectorXd stopped_at;    // the point the callback asked to stop at
 };
 
 double Objective(unsigned n, const double* x, double* gradient, void* data) {
@@ -47,8 +60,12 @@ double Objective(unsigned n, const double* x, double* gradient, void* data) {
     if (gradient != nullptr) std::fill(gradient, gradient + n, 0.0);
     return std::numeric_limits<double>::max();
   }
+  const bool was_stopped = context->evaluator->user_stopped();
   if (!context->evaluator->EndIteration(context->evaluator->evaluations(), value,
                                         std::numeric_limits<double>::quiet_NaN())) {
+    if (!was_stopped && context->evaluator->user_stopped()) {
+      context->stopped_at = Eigen::Map<const Eigen::VectorXd>(x, n);
+    }
     nlopt_force_stop(context->opt);
   }
   return value;
@@ -80,15 +97,15 @@ class NloptMinimizer : public Backend {
   NloptAlgorithm algorithm_;
 };
 
-void NloptMinimizer::DoMinimize(const Options& options, const Problem& problem,
-                                Eigen::VectorXd* x, Summary* summary) const {
+void NloptMinimizer::DoMinimize(const Options& options, const Problem& problem, Eigen::VectorXd* x,
+                                Summary* summary) const {
   const unsigned n = static_cast<unsigned>(problem.NumParameters());
   const nlopt_algorithm algorithm = algorithm_ == NloptAlgorithm::kLbfgs   ? NLOPT_LD_LBFGS
                                     : algorithm_ == NloptAlgorithm::kSlsqp ? NLOPT_LD_SLSQP
                                                                            : NLOPT_LD_MMA;
   nlopt_opt opt = nlopt_create(algorithm, n);
   Evaluator evaluator(options, problem);
-  Context context{&evaluator, opt, std::vector<double>(n)};
+  Context context{&evaluator, opt, std::vector<double>(n), Eigen::VectorXd()};
 
   nlopt_set_min_objective(opt, Objective, &context);
   if (problem.HasBounds()) {
@@ -104,8 +121,8 @@ void NloptMinimizer::DoMinimize(const Options& options, const Problem& problem,
   const std::vector<double> tolerances(static_cast<std::size_t>(std::max(m_in, m_eq)),
                                        0.1 * options.constraint_tolerance);
   if (m_in > 0) {
-    nlopt_add_inequality_mconstraint(opt, static_cast<unsigned>(m_in), Constraints<false>,
-                                     &context, tolerances.data());
+    nlopt_add_inequality_mconstraint(opt, static_cast<unsigned>(m_in), Constraints<false>, &context,
+                                     tolerances.data());
   }
   if (m_eq > 0) {
     nlopt_add_equality_mconstraint(opt, static_cast<unsigned>(m_eq), Constraints<true>, &context,
@@ -131,6 +148,9 @@ void NloptMinimizer::DoMinimize(const Options& options, const Problem& problem,
   if (evaluator.failed() && evaluator.last_finite_x().size() == x->size()) {
     *x = evaluator.last_finite_x();
   }
+  // On a forced stop NLopt returns its best point so far, which for SLSQP and MMA need not be the
+  // one the callback judged: return that one.
+  if (evaluator.user_stopped() && context.stopped_at.size() == x->size()) *x = context.stopped_at;
   if (evaluator.ReportStop(summary)) return;
   switch (result) {
     case NLOPT_SUCCESS:

@@ -15,7 +15,11 @@ namespace {
 using internal::BackendDescription;
 using Factory = std::function<std::unique_ptr<Minimizer>(BackendDescription)>;
 
-class Unavailable : public internal::Backend {
+}  // namespace
+
+namespace internal {
+
+class Unavailable : public Backend {
  public:
   Unavailable(BackendDescription description, std::string reason)
       : Backend(std::move(description)), reason_(std::move(reason)) {}
@@ -28,6 +32,14 @@ class Unavailable : public internal::Backend {
  private:
   std::string reason_;
 };
+
+std::unique_ptr<Minimizer> MakeUnavailable(BackendDescription description, std::string reason) {
+  return std::make_unique<Unavailable>(std::move(description), std::move(reason));
+}
+
+}  // namespace internal
+
+namespace {
 
 struct Entry {
   BackendDescription description;
@@ -79,7 +91,8 @@ const std::vector<Entry>& Entries() {
        "RLSF_WITH_NLOPT"},
       {{"nlopt-mma", Caps(true, true, false, false),
         "NLopt LD_MMA (method of moving asymptotes); inequality constraints only, built for many "
-        "variables and few constraints"},
+        "variables and few constraints; give it finite bounds on nonconvex problems (unbounded, "
+        "it stalls on the 100-dimensional Rosenbrock)"},
 #if RLSF_HAVE_NLOPT
        NloptFactory<internal::NloptAlgorithm::kMma>,
 #else
@@ -98,14 +111,15 @@ const std::vector<Entry>& Entries() {
       {{"adam", Caps(true, false, false, true),
         "built-in Adam; stochastic minibatches when the problem offers samples; bounds by "
         "projection; learning rate, gradient-norm clip, warm-startable moments"},
-       internal::MakeAdam, ""},
+       internal::MakeAdam,
+       ""},
   };
   return entries;
 }
 
 std::unique_ptr<Minimizer> Build(const Entry& entry) {
   if (entry.factory) return entry.factory(entry.description);
-  return std::make_unique<Unavailable>(
+  return internal::MakeUnavailable(
       entry.description,
       fmt::format("this build has {}=OFF (reconfigure with -D{}=ON)", entry.option, entry.option));
 }

@@ -33,5 +33,7 @@ std::unique_ptr<Minimizer> MakeCeresLbfgs(BackendDescription description);
 enum class NloptAlgorithm { kLbfgs, kSlsqp, kMma };
 std::unique_ptr<Minimizer> MakeNlopt(BackendDescription description, NloptAlgorithm algorithm);
 std::unique_ptr<Minimizer> MakeIpopt(BackendDescription description);
+// The stand-in for a backend left out of the build: lists itself, refuses to run.
+std::unique_ptr<Minimizer> MakeUnavailable(BackendDescription description, std::string reason);
 
 }  // namespace rlsf::solvers::internal

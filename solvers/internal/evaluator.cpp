@@ -112,7 +112,8 @@ bool Evaluator::TimeLimitReached() const {
 }
 
 bool Evaluator::EndIteration(int iteration, double objective, double max_constraint_violation) {
-  if (failed()) return false;
+  // Once stopped, stay stopped: NLopt may evaluate again after nlopt_force_stop.
+  if (failed() || user_stopped_ || time_up_) return false;
   if (options_.callback) {
     IterationInfo info;
     info.iteration = iteration;
@@ -148,8 +149,8 @@ bool Evaluator::ReportStop(Summary* summary) const {
     summary->message = "the iteration callback asked to stop";
   } else if (time_up_) {
     summary->termination = TerminationType::kTimeLimit;
-    summary->message = "time limit of " + std::to_string(options_.time_limit_seconds) +
-                       " s reached";
+    summary->message =
+        "time limit of " + std::to_string(options_.time_limit_seconds) + " s reached";
   } else {
     return false;
   }
