@@ -78,9 +78,8 @@ TEST(RegistryTest, MissingCapabilityNamesBackendAndProblem) {
     EXPECT_NE(message.find(backend), std::string::npos) << message;
     EXPECT_NE(message.find(example.name), std::string::npos) << message;
   }
-  const std::string equality = MinimizeError("nlopt-mma", Hs71());
-  if (!equality.empty()) {
-    EXPECT_NE(equality.find("equality constraints"), std::string::npos);
+  if (CreateMinimizer("nlopt-mma")->available()) {
+    EXPECT_NE(MinimizeError("nlopt-mma", Hs71()).find("equality constraints"), std::string::npos);
   }
 }
 
