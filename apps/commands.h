@@ -11,5 +11,7 @@ namespace rlsf::apps {
 using Action = std::function<int()>;
 
 void AddSolversCommands(CLI::App& app, Action& action);
+void AddEnvsCommands(CLI::App& app, Action& action);
+void AddCostCommands(CLI::App& app, Action& action);
 
 }  // namespace rlsf::apps

@@ -10,6 +10,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   rlsf::apps::Action action;
   rlsf::apps::AddSolversCommands(app, action);
+  rlsf::apps::AddEnvsCommands(app, action);
+  rlsf::apps::AddCostCommands(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.h"
+#include "apps/json_util.h"
 #include "solvers/example_problems.h"
 #include "solvers/minimizer.h"
 
@@ -58,7 +59,7 @@ bool Takes(const BackendInfo& backend, const solvers::Problem& problem) {
 
 solvers::Options BenchOptions(const BackendInfo& backend, const ExampleProblem& example) {
   solvers::Options options;
-  options.max_iterations = 20000;
+  options.max_iterations = 100000;
   options.max_evaluations = 200000;
   options.function_tolerance = 1e-14;
   options.gradient_tolerance = 1e-10;
@@ -78,8 +79,6 @@ double RelativeError(double value, double reference) {
   if (!std::isfinite(reference)) return std::nan("");
   return std::abs(value - reference) / std::max(1.0, std::abs(reference));
 }
-
-json Number(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
 
 int BenchSolvers(bool as_json) {
   json rows = json::array();

@@ -4,9 +4,10 @@
 # -Wno-maybe-uninitialized -Wno-array-bounds: GCC 12 reports false positives inside its own
 # avx512fintrin.h (masked loads of small fixed-size vectors) when
 # Eigen's AVX-512 kernels are inlined into our code (-march=native on AVX-512 machines).
+# -Wno-restrict: GCC 12's false positive on std::string concatenation (GCC bug 105651).
 add_library(rlsf_warnings INTERFACE)
 target_compile_options(rlsf_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
-                                               -Wno-psabi -Wno-maybe-uninitialized -Wno-array-bounds
+                                               -Wno-psabi -Wno-maybe-uninitialized -Wno-array-bounds -Wno-restrict
                                                $<$<BOOL:${RLSF_WERROR}>:-Werror>)
 
 # rlsf_add_library(NAME SOURCES ... DEPS ...): one library target per module.

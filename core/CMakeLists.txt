@@ -1,3 +1,3 @@
 rlsf_add_library(rlsf_core
-  SOURCES check.cpp error.cpp random.cpp
+  SOURCES check.cpp error.cpp random.cpp io.cpp thread_pool.cpp mlp.cpp mlp_kernels.cpp
   DEPS Eigen3::Eigen Threads::Threads)

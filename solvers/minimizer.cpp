@@ -29,6 +29,8 @@ const char* TerminationTypeName(TerminationType type) {
       return "NUMERICAL_FAILURE";
     case TerminationType::kFailure:
       return "FAILURE";
+    case TerminationType::kProblemError:
+      return "PROBLEM_ERROR";
   }
   return "UNKNOWN";
 }
@@ -133,7 +135,7 @@ void Minimizer::Minimize(const Options& options, const Problem& problem, Eigen::
   summary->final_objective = end.evaluated ? end.objective : std::nan("");
   summary->max_constraint_violation = end.max_constraint_violation;
   if (!end.evaluated && summary->termination != TerminationType::kNumericalFailure &&
-      summary->termination != TerminationType::kFailure) {
+      summary->termination != TerminationType::kProblemError) {
     summary->termination = TerminationType::kNumericalFailure;
     summary->message = "the problem was not finite at the final point; " + summary->message;
   }

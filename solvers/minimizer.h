@@ -29,7 +29,8 @@ enum class TerminationType {
   kUserStop,          // the iteration callback asked to stop
   kInfeasible,        // no point meeting the constraints within constraint_tolerance was found
   kNumericalFailure,  // a non-finite value, a failed evaluation, or the backend's numerical error
-  kFailure,           // any other failure reported by the backend
+  kFailure,           // any other failure reported by the backend (e.g. a failed line search)
+  kProblemError,      // the problem (or the callback) threw: its message is kept
 };
 const char* TerminationTypeName(TerminationType type);
 

@@ -1,6 +1,7 @@
 // nlopt-lbfgs, nlopt-slsqp and nlopt-mma through NLopt's C interface, which lets the adapter stop
 // the solver (nlopt_force_stop) instead of throwing through it. NLopt reports no iterations:
-// Summary::iterations counts objective evaluations, and the iteration callback runs once each.
+// Summary::iterations counts objective evaluations, the iteration callback runs once each, and
+// the solve stops after min(max_iterations, max_evaluations) evaluations.
 
 #include <fmt/format.h>
 #include <nlopt.h>
@@ -130,7 +131,8 @@ void NloptMinimizer::DoMinimize(const Options& options, const Problem& problem, 
   }
   nlopt_set_ftol_rel(opt, options.function_tolerance);
   nlopt_set_xtol_rel(opt, options.parameter_tolerance);
-  nlopt_set_maxeval(opt, options.max_evaluations);
+  // NLopt has no iterations, only evaluations: an iteration budget caps them too.
+  nlopt_set_maxeval(opt, std::min(options.max_evaluations, options.max_iterations));
   if (options.time_limit_seconds > 0.0) nlopt_set_maxtime(opt, options.time_limit_seconds);
   if (algorithm_ == NloptAlgorithm::kLbfgs) {
     nlopt_set_vector_storage(opt, static_cast<unsigned>(options.lbfgs.memory));

@@ -142,7 +142,8 @@ bool Evaluator::EndIteration(int iteration, double objective, double max_constra
 
 bool Evaluator::ReportStop(Summary* summary) const {
   if (failed()) {
-    summary->termination = threw_ ? TerminationType::kFailure : TerminationType::kNumericalFailure;
+    summary->termination =
+        threw_ ? TerminationType::kProblemError : TerminationType::kNumericalFailure;
     summary->message = failure_;
   } else if (user_stopped_) {
     summary->termination = TerminationType::kUserStop;

@@ -35,7 +35,7 @@ std::vector<std::string> BackendsFor(const Problem& problem, bool deterministic 
 
 Options TightOptions() {
   Options options;
-  options.max_iterations = 20000;
+  options.max_iterations = 100000;
   options.max_evaluations = 200000;
   options.function_tolerance = 1e-14;
   options.gradient_tolerance = 1e-10;
@@ -243,7 +243,7 @@ TEST(ConformanceTest, ExceptionsNeverCrossTheBackendAndAreRecorded) {
     Eigen::VectorXd x = Eigen::VectorXd::Zero(2);
     Summary summary;
     EXPECT_NO_THROW(CreateMinimizer(backend.name)->Minimize(TightOptions(), problem, &x, &summary));
-    EXPECT_EQ(summary.termination, TerminationType::kFailure) << summary.BriefReport();
+    EXPECT_EQ(summary.termination, TerminationType::kProblemError) << summary.BriefReport();
     EXPECT_NE(summary.message.find("boom from the objective"), std::string::npos)
         << summary.message;
   }

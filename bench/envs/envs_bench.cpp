@@ -1,0 +1,186 @@
+// envs_bench: environment steps per second for every registered task, printed as JSON.
+//
+//   build-e1/bench/envs/envs_bench [--seconds 0.5] [--repetitions 5] [--num-envs 16]
+//                                  [--tasks pendulum,point_circle]
+//
+// For each task: one State stepped in a loop, and a VectorEnv of --num-envs slots stepped on a pool
+// of 1 and of 2 threads (speedup = 2 threads / 1 thread). MuJoCo tasks also report the rate of bare
+// mj_step x frame skip on the same model (RawPhysicsStepsPerSecond) and ours / raw. Every figure is
+// the median of --repetitions measurements of --seconds each; the configurations alternate within a
+// repetition so that a change in the machine's load (it is shared) hits them alike. Actions are
+// uniform in the action bounds, drawn before the clock starts.
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdint>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/error.h"
+#include "core/random.h"
+#include "core/thread_pool.h"
+#include "core/timer.h"
+#include "envs/registry.h"
+#include "envs/vector_env.h"
+
+#if RLSF_HAVE_MUJOCO
+#include "envs/mujoco/tasks.h"
+#endif
+
+namespace rlsf::envs {
+namespace {
+
+using nlohmann::json;
+
+struct Settings {
+  double seconds = 0.5;
+  int repetitions = 5;
+  int num_envs = 16;
+  std::string tasks;  // comma-separated; empty: every task
+};
+
+// `count` action vectors of `dim` values, uniform in the bounds, in one (count x dim) array.
+std::vector<double> ActionTable(const Spec& spec, std::size_t count) {
+  Rng rng(0, "bench_actions");
+  std::vector<double> table(count * static_cast<std::size_t>(spec.action_dim));
+  for (std::size_t k = 0; k < table.size(); ++k) {
+    const std::size_t j = k % static_cast<std::size_t>(spec.action_dim);
+    table[k] = rng.Uniform(spec.action_low[j], spec.action_high[j]);
+  }
+  return table;
+}
+
+double SingleStateRate(const Environment& env, double seconds) {
+  const Spec& spec = env.spec();
+  const std::size_t dim = static_cast<std::size_t>(spec.action_dim);
+  constexpr std::size_t kActions = 1024;  // a power of two: the index is a mask
+  const std::vector<double> actions = ActionTable(spec, kActions);
+  auto state = env.NewState();
+  Transition t(spec.obs_dim);
+  std::uint64_t episode = 0, steps = 0;
+  env.Reset(EpisodeSeed(1, 0, episode), state.get(), t.observation);
+  const Stopwatch watch;
+  double elapsed = 0.0;
+  do {
+    for (int i = 0; i < 256; ++i, ++steps) {
+      const std::size_t row = steps & (kActions - 1);
+      env.Step(std::span<const double>(actions).subspan(row * dim, dim), state.get(), &t);
+      if (t.terminated || t.truncated) {
+        env.Reset(EpisodeSeed(1, 0, ++episode), state.get(), t.observation);
+      }
+    }
+    elapsed = watch.ElapsedSeconds();
+  } while (elapsed < seconds);
+  return static_cast<double>(steps) / elapsed;
+}
+
+double VectorRate(const Environment& env, int num_envs, int threads, double seconds) {
+  ThreadPool pool(threads);
+  VectorEnv vec(env, num_envs, 1, &pool);
+  constexpr std::size_t kBatches = 16;
+  const std::size_t batch = static_cast<std::size_t>(num_envs * env.spec().action_dim);
+  const std::vector<double> actions = ActionTable(env.spec(), kBatches * num_envs);
+  const Stopwatch watch;
+  double elapsed = 0.0;
+  std::size_t calls = 0;
+  do {
+    vec.Step(std::span<const double>(actions).subspan((calls % kBatches) * batch, batch));
+    if (++calls % 64 == 0) vec.ClearFinishedEpisodes();
+    elapsed = watch.ElapsedSeconds();
+  } while (elapsed < seconds);
+  return static_cast<double>(vec.total_steps()) / elapsed;
+}
+
+double Median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+struct Samples {
+  std::vector<double> single, vector_1, vector_2, raw;
+};
+
+json Figures(const std::string& name, const std::vector<double>& samples) {
+  return {{name, Median(samples)}, {name + "_samples", samples}};
+}
+
+json BenchTask(const std::string& name, const Settings& settings) {
+  const std::unique_ptr<Environment> env = MakeEnvironment(name, "--tasks");
+  const bool mujoco = env->spec().engine == "mujoco";
+  SingleStateRate(*env, 0.2 * settings.seconds);  // warm-up: caches, page faults, CPU clock
+  Samples s;
+  for (int rep = 0; rep < settings.repetitions; ++rep) {
+    s.single.push_back(SingleStateRate(*env, settings.seconds));
+    s.vector_1.push_back(VectorRate(*env, settings.num_envs, 1, settings.seconds));
+    s.vector_2.push_back(VectorRate(*env, settings.num_envs, 2, settings.seconds));
+#if RLSF_HAVE_MUJOCO
+    if (mujoco) s.raw.push_back(RawPhysicsStepsPerSecond(name, settings.seconds));
+#endif
+  }
+  json row = {{"task", name}, {"engine", env->spec().engine}};
+  row.update(Figures("single_state_steps_per_second", s.single));
+  row.update(Figures("vector_1_thread_steps_per_second", s.vector_1));
+  row.update(Figures("vector_2_threads_steps_per_second", s.vector_2));
+  row["speedup_2_threads_over_1"] = Median(s.vector_2) / Median(s.vector_1);
+  if (mujoco && !s.raw.empty()) {
+    row.update(Figures("raw_physics_steps_per_second", s.raw));
+    row["single_state_over_raw"] = Median(s.single) / Median(s.raw);
+  }
+  return row;
+}
+
+std::vector<std::string> SelectedTasks(const std::string& list) {
+  if (list.empty()) return TaskNames();
+  std::vector<std::string> names;
+  std::stringstream stream(list);
+  for (std::string name; std::getline(stream, name, ',');) names.push_back(name);
+  return names;
+}
+
+int Run(const Settings& settings) {
+  if (settings.seconds <= 0.0) {
+    throw InputError("--seconds", std::to_string(settings.seconds), "a positive duration");
+  }
+  if (settings.repetitions < 1) {
+    throw InputError("--repetitions", std::to_string(settings.repetitions), "at least 1");
+  }
+  json rows = json::array();
+  for (const std::string& name : SelectedTasks(settings.tasks)) {
+    rows.push_back(BenchTask(name, settings));
+    std::cerr << "envs_bench: " << name << " done\n";  // progress; stdout holds only the JSON
+  }
+  const json out = {{"hardware_concurrency", std::thread::hardware_concurrency()},
+                    {"seconds_per_measurement", settings.seconds},
+                    {"repetitions", settings.repetitions},
+                    {"num_envs", settings.num_envs},
+                    {"mujoco", RLSF_HAVE_MUJOCO == 1},
+                    {"tasks", rows}};
+  std::cout << out.dump(2) << "\n";
+  return 0;
+}
+
+}  // namespace
+}  // namespace rlsf::envs
+
+int main(int argc, char** argv) {
+  rlsf::envs::Settings settings;
+  CLI::App app{"Environment steps per second for every task (JSON on stdout)"};
+  app.add_option("--seconds", settings.seconds, "Seconds per measurement")->capture_default_str();
+  app.add_option("--repetitions", settings.repetitions, "Measurements per figure (median)")
+      ->capture_default_str();
+  app.add_option("--num-envs", settings.num_envs, "Vector env slots")->capture_default_str();
+  app.add_option("--tasks", settings.tasks, "Comma-separated task names (default: all)");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    return rlsf::envs::Run(settings);
+  } catch (const rlsf::InputError& e) {
+    std::cerr << "envs_bench: error: " << e.what() << "\n";
+    return 2;
+  }
+}

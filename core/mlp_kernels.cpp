@@ -1,0 +1,521 @@
+#include "core/mlp_kernels.h"
+
+#include <Eigen/Core>
+#include <algorithm>
+
+#include "core/check.h"
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
+namespace rlsf::internal {
+namespace {
+
+using MatrixMap = Eigen::Map<Eigen::MatrixXf, 0, Eigen::OuterStride<>>;
+using ConstMatrixMap = Eigen::Map<const Eigen::MatrixXf, 0, Eigen::OuterStride<>>;
+
+}  // namespace
+
+void ApplyTanh(float* values, std::ptrdiff_t count) {
+  Eigen::Map<Eigen::ArrayXf> array(values, count);
+  array = array.tanh();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Eigen.
+
+void ForwardLayerEigen(const float* w, const float* b, int in, int out, const float* x,
+                       std::ptrdiff_t ldx, int n, float* z, std::ptrdiff_t ldz,
+                       Activation activation) {
+  const ConstMatrixMap weights(w, out, in, Eigen::OuterStride<>(out));
+  const ConstMatrixMap inputs(x, in, n, Eigen::OuterStride<>(ldx));
+  MatrixMap outputs(z, out, n, Eigen::OuterStride<>(ldz));
+  const Eigen::Map<const Eigen::VectorXf> biases(b, out);
+  outputs.noalias() = weights * inputs;
+  outputs.colwise() += biases;
+  switch (activation) {
+    case Activation::kRelu:
+      outputs = outputs.cwiseMax(0.0f);
+      break;
+    case Activation::kTanh:
+      outputs = outputs.array().tanh().matrix();
+      break;
+    case Activation::kIdentity:
+      break;
+  }
+}
+
+void InputGradEigen(const float* w, int in, int out, const float* dz, std::ptrdiff_t lddz, int n,
+                    const float* a, std::ptrdiff_t lda, Activation activation, float* da,
+                    std::ptrdiff_t ldda) {
+  const ConstMatrixMap weights(w, out, in, Eigen::OuterStride<>(out));
+  const ConstMatrixMap output_gradient(dz, out, n, Eigen::OuterStride<>(lddz));
+  MatrixMap input_gradient(da, in, n, Eigen::OuterStride<>(ldda));
+  input_gradient.noalias() = weights.transpose() * output_gradient;
+  if (a == nullptr || activation == Activation::kIdentity) return;
+  const ConstMatrixMap activations(a, in, n, Eigen::OuterStride<>(lda));
+  if (activation == Activation::kRelu) {
+    input_gradient = (activations.array() > 0.0f).select(input_gradient, 0.0f);
+  } else {
+    input_gradient.array() *= 1.0f - activations.array().square();
+  }
+}
+
+void WeightGradEigen(const float* dz, std::ptrdiff_t lddz, const float* x, std::ptrdiff_t ldx,
+                     int in, int out, int n, float* dw, float* db, bool accumulate) {
+  const ConstMatrixMap output_gradient(dz, out, n, Eigen::OuterStride<>(lddz));
+  const ConstMatrixMap inputs(x, in, n, Eigen::OuterStride<>(ldx));
+  MatrixMap weight_gradient(dw, out, in, Eigen::OuterStride<>(out));
+  Eigen::Map<Eigen::VectorXf> bias_gradient(db, out);
+  if (accumulate) {
+    weight_gradient.noalias() += output_gradient * inputs.transpose();
+    bias_gradient += output_gradient.rowwise().sum();
+  } else {
+    weight_gradient.noalias() = output_gradient * inputs.transpose();
+    bias_gradient = output_gradient.rowwise().sum();
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// AVX-512. Every product is C (m x n) = A (m x k) B (k x n) with A column-major (the rows of a
+// column contiguous: 16 a vector register) and B addressed as b[kk * b_k + j * b_j], so that the
+// three layer products need no transposed copies except W^T for InputGrad. A tile of up to 4
+// vectors (64 rows) by 6 columns keeps 24 accumulators in registers; per step of k it loads 4
+// vectors of A, broadcasts 6 values of B and issues 24 FMAs.
+
+#if defined(__AVX512F__)
+
+bool Avx512KernelsCompiled() { return true; }
+
+namespace {
+
+constexpr int kTileRowVectors = 4;
+constexpr int kTileRows = 16 * kTileRowVectors;
+constexpr int kTileColumns = 6;
+// Columns of a WeightGrad block: its dZ and X blocks (out x kc, in x kc) stay in L2.
+constexpr int kWeightGradBlock = 256;
+
+inline __mmask16 TailMask(int rows) {
+  return rows >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << rows) - 1u);
+}
+
+template <int R, int N>
+__attribute__((always_inline)) inline void MultiplyTile(int k, const float* a, std::ptrdiff_t lda,
+                                                        const float* b, std::ptrdiff_t b_k,
+                                                        std::ptrdiff_t b_j, __mmask16 tail,
+                                                        __m512 (&acc)[R][N]) {
+#pragma GCC unroll 8
+  for (int r = 0; r < R; ++r) {
+#pragma GCC unroll 8
+    for (int j = 0; j < N; ++j) acc[r][j] = _mm512_setzero_ps();
+  }
+  for (int kk = 0; kk < k; ++kk) {
+    __m512 av[R];
+#pragma GCC unroll 8
+    for (int r = 0; r < R - 1; ++r) av[r] = _mm512_loadu_ps(a + 16 * r);
+    av[R - 1] = _mm512_maskz_loadu_ps(tail, a + 16 * (R - 1));
+#pragma GCC unroll 8
+    for (int j = 0; j < N; ++j) {
+      const __m512 bv = _mm512_set1_ps(b[j * b_j]);
+#pragma GCC unroll 8
+      for (int r = 0; r < R; ++r) acc[r][j] = _mm512_fmadd_ps(av[r], bv, acc[r][j]);
+    }
+    a += lda;
+    b += b_k;
+  }
+}
+
+// Calls body.operator()<R, N>() for R in 1..4 row vectors and N in 1..6 columns.
+template <int R, typename Body>
+inline void DispatchColumns(int columns, Body& body) {
+  switch (columns) {
+    case 1:
+      body.template operator()<R, 1>();
+      break;
+    case 2:
+      body.template operator()<R, 2>();
+      break;
+    case 3:
+      body.template operator()<R, 3>();
+      break;
+    case 4:
+      body.template operator()<R, 4>();
+      break;
+    case 5:
+      body.template operator()<R, 5>();
+      break;
+    default:
+      body.template operator()<R, 6>();
+      break;
+  }
+}
+
+template <typename Body>
+inline void DispatchTile(int row_vectors, int columns, Body& body) {
+  switch (row_vectors) {
+    case 1:
+      DispatchColumns<1>(columns, body);
+      break;
+    case 2:
+      DispatchColumns<2>(columns, body);
+      break;
+    case 3:
+      DispatchColumns<3>(columns, body);
+      break;
+    default:
+      DispatchColumns<4>(columns, body);
+      break;
+  }
+}
+
+inline __mmask16 StoreMask(int r, int row_vectors, __mmask16 tail) {
+  return r == row_vectors - 1 ? tail : static_cast<__mmask16>(0xFFFF);
+}
+
+// Layers with few outputs (the output layer of a critic or an actor mean) would fill 1 or 2 of
+// the 16 lanes in the tiles above; they run as dot products along the inputs instead, or (the
+// weight gradient) as the transposed product dW^T (in x out) = X dZ^T.
+constexpr int kSmallOutputs = 4;
+constexpr int kSmallOutputsMaxInputs = 1024;
+
+inline bool UseSmallOutputKernels(int in, int out) {
+  return out <= kSmallOutputs && in >= 16 && in <= kSmallOutputsMaxInputs;
+}
+
+// r[c] = the sum of the 16 lanes of v[c], for c in [0, 16).
+inline __m512 ReduceSixteen(const __m512 (&v)[16]) {
+  __m512 pairs[8];
+#pragma GCC unroll 8
+  for (int i = 0; i < 8; ++i) {
+    pairs[i] = _mm512_add_ps(_mm512_unpacklo_ps(v[2 * i], v[2 * i + 1]),
+                             _mm512_unpackhi_ps(v[2 * i], v[2 * i + 1]));
+  }
+  __m512 quads[4];  // quads[i], 128-bit block L: the block-L sums of v[4i + p] at position p
+#pragma GCC unroll 4
+  for (int i = 0; i < 4; ++i) {
+    const __m512d a = _mm512_castps_pd(pairs[2 * i]);
+    const __m512d b = _mm512_castps_pd(pairs[2 * i + 1]);
+    quads[i] = _mm512_add_ps(_mm512_castpd_ps(_mm512_unpacklo_pd(a, b)),
+                             _mm512_castpd_ps(_mm512_unpackhi_pd(a, b)));
+  }
+  const __m512 u01 = _mm512_add_ps(_mm512_shuffle_f32x4(quads[0], quads[1], 0x88),
+                                   _mm512_shuffle_f32x4(quads[0], quads[1], 0xDD));
+  const __m512 u23 = _mm512_add_ps(_mm512_shuffle_f32x4(quads[2], quads[3], 0x88),
+                                   _mm512_shuffle_f32x4(quads[2], quads[3], 0xDD));
+  return _mm512_add_ps(_mm512_shuffle_f32x4(u01, u23, 0x88), _mm512_shuffle_f32x4(u01, u23, 0xDD));
+}
+
+inline __m512 Activate(__m512 v, Activation activation) {
+  if (activation == Activation::kRelu) return _mm512_max_ps(v, _mm512_setzero_ps());
+  if (activation == Activation::kTanh) return Eigen::internal::ptanh<Eigen::internal::Packet16f>(v);
+  return v;
+}
+
+// Z (out x n) = act(W X + b) for out <= kSmallOutputs: 16 columns at a time, one dot product of
+// length `in` each, reduced together. (Loops over the 16 columns have a constant trip count, so
+// that the partial sums stay in registers; missing columns load nothing.)
+void ForwardSmallOutputs(const float* w, const float* b, int in, int out, const float* x,
+                         std::ptrdiff_t ldx, int n, float* z, std::ptrdiff_t ldz,
+                         Activation activation) {
+  float rows[kSmallOutputs * kSmallOutputsMaxInputs];  // W's rows (contiguous along the inputs)
+  for (int i = 0; i < in; ++i) {
+    for (int o = 0; o < out; ++o) rows[o * in + i] = w[static_cast<std::ptrdiff_t>(i) * out + o];
+  }
+  const __mmask16 tail = TailMask(in - 16 * ((in - 1) / 16));
+  for (int j0 = 0; j0 < n; j0 += 16) {
+    const int columns = std::min(16, n - j0);
+    // The last block's missing columns read column j0 again (with a zero mask, nothing).
+    const float* column[16];
+#pragma GCC unroll 16
+    for (int c = 0; c < 16; ++c) column[c] = x + (j0 + std::min(c, columns - 1)) * ldx;
+    for (int o = 0; o < out; ++o) {
+      __m512 partial[16];
+#pragma GCC unroll 16
+      for (int c = 0; c < 16; ++c) partial[c] = _mm512_setzero_ps();
+      const float* row = rows + o * in;
+      for (int k0 = 0; k0 < in; k0 += 16) {
+        const __mmask16 mask = k0 + 16 <= in ? static_cast<__mmask16>(0xFFFF) : tail;
+        const __m512 wv = _mm512_maskz_loadu_ps(mask, row + k0);
+#pragma GCC unroll 16
+        for (int c = 0; c < 16; ++c) {
+          const __mmask16 column_mask = c < columns ? mask : static_cast<__mmask16>(0);
+          partial[c] =
+              _mm512_fmadd_ps(_mm512_maskz_loadu_ps(column_mask, column[c] + k0), wv, partial[c]);
+        }
+      }
+      const __m512 sums =
+          Activate(_mm512_add_ps(ReduceSixteen(partial), _mm512_set1_ps(b[o])), activation);
+      if (ldz == 1) {
+        _mm512_mask_storeu_ps(z + j0, TailMask(columns), sums);
+      } else {
+        float lanes[16];
+        _mm512_storeu_ps(lanes, sums);
+        for (int c = 0; c < columns; ++c) z[(j0 + c) * ldz + o] = lanes[c];
+      }
+    }
+  }
+}
+
+// dW^T (rows x N) (+)= X (rows x n) dZ^T for one tile of at most 64 inputs and N <= 4 outputs,
+// and (with_bias) db (+)= dZ 1. Two sets of accumulators for even and odd columns when N <= 2,
+// so that enough FMA chains are in flight.
+template <int N>
+void WeightGradSmallTile(const float* dz, std::ptrdiff_t lddz, const float* x, std::ptrdiff_t ldx,
+                         int rows, int n, float* dw, int out, float* db, bool with_bias,
+                         bool accumulate) {
+  constexpr int kSets = N <= 2 ? 2 : 1;
+  __mmask16 masks[kTileRowVectors];
+#pragma GCC unroll 4
+  for (int r = 0; r < kTileRowVectors; ++r) {
+    masks[r] = TailMask(std::max(0, rows - 16 * r));
+  }
+  __m512 acc[kSets][kTileRowVectors][N];
+  float bias_sums[kSets][N] = {};
+#pragma GCC unroll 2
+  for (int s = 0; s < kSets; ++s) {
+#pragma GCC unroll 4
+    for (int r = 0; r < kTileRowVectors; ++r) {
+#pragma GCC unroll 4
+      for (int o = 0; o < N; ++o) acc[s][r][o] = _mm512_setzero_ps();
+    }
+  }
+  const int whole = n / kSets * kSets;
+  auto step = [&](int s, int j) {
+    const float* column = x + j * ldx;
+    const float* gradient = dz + j * lddz;
+    __m512 xv[kTileRowVectors];
+#pragma GCC unroll 4
+    for (int r = 0; r < kTileRowVectors; ++r)
+      xv[r] = _mm512_maskz_loadu_ps(masks[r], column + 16 * r);
+#pragma GCC unroll 4
+    for (int o = 0; o < N; ++o) {
+      const __m512 g = _mm512_set1_ps(gradient[o]);
+#pragma GCC unroll 4
+      for (int r = 0; r < kTileRowVectors; ++r)
+        acc[s][r][o] = _mm512_fmadd_ps(xv[r], g, acc[s][r][o]);
+      if (with_bias) bias_sums[s][o] += gradient[o];
+    }
+  };
+  for (int j = 0; j < whole; j += kSets) {
+#pragma GCC unroll 2
+    for (int s = 0; s < kSets; ++s) step(s, j + s);
+  }
+  for (int j = whole; j < n; ++j) step(0, j);
+  float lanes[16 * kTileRowVectors];
+#pragma GCC unroll 4
+  for (int o = 0; o < N; ++o) {
+#pragma GCC unroll 4
+    for (int r = 0; r < kTileRowVectors; ++r) {
+      __m512 sum = acc[0][r][o];
+      if constexpr (kSets == 2) sum = _mm512_add_ps(sum, acc[1][r][o]);
+      _mm512_storeu_ps(lanes + 16 * r, sum);
+    }
+    for (int i = 0; i < rows; ++i) {
+      float& target = dw[static_cast<std::ptrdiff_t>(i) * out + o];
+      target = accumulate ? target + lanes[i] : lanes[i];
+    }
+    if (with_bias) {
+      float sum = bias_sums[0][o];
+      if constexpr (kSets == 2) sum += bias_sums[1][o];
+      db[o] = accumulate ? db[o] + sum : sum;
+    }
+  }
+}
+
+// dW (out x in) (+)= dZ X^T, db (+)= dZ 1 for out <= kSmallOutputs, as dW^T = X dZ^T: tiles of
+// 64 inputs by the `out` outputs stay in registers over the whole batch.
+void WeightGradSmallOutputs(const float* dz, std::ptrdiff_t lddz, const float* x,
+                            std::ptrdiff_t ldx, int in, int out, int n, float* dw, float* db,
+                            bool accumulate) {
+  for (int i0 = 0; i0 < in; i0 += kTileRows) {
+    const int rows = std::min(kTileRows, in - i0);
+    float* tile = dw + static_cast<std::ptrdiff_t>(i0) * out;
+    const bool with_bias = i0 == 0;
+    switch (out) {
+      case 1:
+        WeightGradSmallTile<1>(dz, lddz, x + i0, ldx, rows, n, tile, out, db, with_bias,
+                               accumulate);
+        break;
+      case 2:
+        WeightGradSmallTile<2>(dz, lddz, x + i0, ldx, rows, n, tile, out, db, with_bias,
+                               accumulate);
+        break;
+      case 3:
+        WeightGradSmallTile<3>(dz, lddz, x + i0, ldx, rows, n, tile, out, db, with_bias,
+                               accumulate);
+        break;
+      default:
+        WeightGradSmallTile<4>(dz, lddz, x + i0, ldx, rows, n, tile, out, db, with_bias,
+                               accumulate);
+        break;
+    }
+  }
+}
+
+}  // namespace
+
+void ForwardLayerAvx512(const float* w, const float* b, int in, int out, const float* x,
+                        std::ptrdiff_t ldx, int n, float* z, std::ptrdiff_t ldz,
+                        Activation activation) {
+  if (UseSmallOutputKernels(in, out)) {
+    ForwardSmallOutputs(w, b, in, out, x, ldx, n, z, ldz, activation);
+    return;
+  }
+  for (int j0 = 0; j0 < n; j0 += kTileColumns) {
+    const int columns = std::min(kTileColumns, n - j0);
+    for (int m0 = 0; m0 < out; m0 += kTileRows) {
+      const int rows = std::min(kTileRows, out - m0);
+      const int row_vectors = (rows + 15) / 16;
+      const __mmask16 tail = TailMask(rows - 16 * (row_vectors - 1));
+      auto body = [&]<int R, int N>() {
+        __m512 acc[R][N];
+        MultiplyTile<R, N>(in, w + m0, out, x + j0 * ldx, 1, ldx, tail, acc);
+        __m512 bias[R];
+#pragma GCC unroll 8
+        for (int r = 0; r < R; ++r)
+          bias[r] = _mm512_maskz_loadu_ps(StoreMask(r, R, tail), b + m0 + 16 * r);
+#pragma GCC unroll 8
+        for (int j = 0; j < N; ++j) {
+          float* column = z + (j0 + j) * ldz + m0;
+#pragma GCC unroll 8
+          for (int r = 0; r < R; ++r) {
+            __m512 v = _mm512_add_ps(acc[r][j], bias[r]);
+            if (activation == Activation::kRelu) {
+              v = _mm512_max_ps(v, _mm512_setzero_ps());
+            } else if (activation == Activation::kTanh) {
+              v = Eigen::internal::ptanh<Eigen::internal::Packet16f>(v);
+            }
+            _mm512_mask_storeu_ps(column + 16 * r, StoreMask(r, R, tail), v);
+          }
+        }
+      };
+      DispatchTile(row_vectors, columns, body);
+    }
+  }
+}
+
+void InputGradAvx512(const float* wt, int in, int out, const float* dz, std::ptrdiff_t lddz, int n,
+                     const float* a, std::ptrdiff_t lda, Activation activation, float* da,
+                     std::ptrdiff_t ldda) {
+  if (a == nullptr) activation = Activation::kIdentity;
+  for (int j0 = 0; j0 < n; j0 += kTileColumns) {
+    const int columns = std::min(kTileColumns, n - j0);
+    for (int m0 = 0; m0 < in; m0 += kTileRows) {
+      const int rows = std::min(kTileRows, in - m0);
+      const int row_vectors = (rows + 15) / 16;
+      const __mmask16 tail = TailMask(rows - 16 * (row_vectors - 1));
+      auto body = [&]<int R, int N>() {
+        __m512 acc[R][N];
+        MultiplyTile<R, N>(out, wt + m0, in, dz + j0 * lddz, 1, lddz, tail, acc);
+#pragma GCC unroll 8
+        for (int j = 0; j < N; ++j) {
+          float* column = da + (j0 + j) * ldda + m0;
+#pragma GCC unroll 8
+          for (int r = 0; r < R; ++r) {
+            const __mmask16 mask = StoreMask(r, R, tail);
+            __m512 v = acc[r][j];
+            if (activation != Activation::kIdentity) {
+              const __m512 av = _mm512_maskz_loadu_ps(mask, a + (j0 + j) * lda + m0 + 16 * r);
+              if (activation == Activation::kRelu) {
+                v = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(av, _mm512_setzero_ps(), _CMP_GT_OQ), v);
+              } else {
+                // v * (1 - a^2) = v - (v a) a
+                v = _mm512_fnmadd_ps(_mm512_mul_ps(v, av), av, v);
+              }
+            }
+            _mm512_mask_storeu_ps(column + 16 * r, mask, v);
+          }
+        }
+      };
+      DispatchTile(row_vectors, columns, body);
+    }
+  }
+}
+
+void WeightGradAvx512(const float* dz, std::ptrdiff_t lddz, const float* x, std::ptrdiff_t ldx,
+                      int in, int out, int n, float* dw, float* db, bool accumulate) {
+  if (n == 0) {
+    if (!accumulate) {
+      std::fill(dw, dw + static_cast<std::ptrdiff_t>(in) * out, 0.0f);
+      std::fill(db, db + out, 0.0f);
+    }
+    return;
+  }
+  if (UseSmallOutputKernels(in, out)) {
+    WeightGradSmallOutputs(dz, lddz, x, ldx, in, out, n, dw, db, accumulate);
+    return;
+  }
+  for (int k0 = 0; k0 < n; k0 += kWeightGradBlock) {
+    const int block = std::min(kWeightGradBlock, n - k0);
+    const bool add = accumulate || k0 > 0;
+    const float* dz_block = dz + k0 * lddz;
+    const float* x_block = x + k0 * ldx;
+    for (int i0 = 0; i0 < in; i0 += kTileColumns) {
+      const int columns = std::min(kTileColumns, in - i0);
+      for (int m0 = 0; m0 < out; m0 += kTileRows) {
+        const int rows = std::min(kTileRows, out - m0);
+        const int row_vectors = (rows + 15) / 16;
+        const __mmask16 tail = TailMask(rows - 16 * (row_vectors - 1));
+        auto body = [&]<int R, int N>() {
+          __m512 acc[R][N];
+          MultiplyTile<R, N>(block, dz_block + m0, lddz, x_block + i0, ldx, 1, tail, acc);
+#pragma GCC unroll 8
+          for (int j = 0; j < N; ++j) {
+            float* column = dw + static_cast<std::ptrdiff_t>(i0 + j) * out + m0;
+#pragma GCC unroll 8
+            for (int r = 0; r < R; ++r) {
+              const __mmask16 mask = StoreMask(r, R, tail);
+              __m512 v = acc[r][j];
+              if (add) v = _mm512_add_ps(v, _mm512_maskz_loadu_ps(mask, column + 16 * r));
+              _mm512_mask_storeu_ps(column + 16 * r, mask, v);
+            }
+          }
+        };
+        DispatchTile(row_vectors, columns, body);
+      }
+    }
+    // db += the row sums of the dZ block, while it is still in cache.
+    for (int m0 = 0; m0 < out; m0 += kTileRows) {
+      const int rows = std::min(kTileRows, out - m0);
+      const int row_vectors = (rows + 15) / 16;
+      const __mmask16 tail = TailMask(rows - 16 * (row_vectors - 1));
+      __m512 sum[kTileRowVectors];
+      for (int r = 0; r < row_vectors; ++r) {
+        sum[r] = add ? _mm512_maskz_loadu_ps(StoreMask(r, row_vectors, tail), db + m0 + 16 * r)
+                     : _mm512_setzero_ps();
+      }
+      for (int j = 0; j < block; ++j) {
+        const float* column = dz_block + j * lddz + m0;
+        for (int r = 0; r < row_vectors; ++r) {
+          sum[r] = _mm512_add_ps(
+              sum[r], _mm512_maskz_loadu_ps(StoreMask(r, row_vectors, tail), column + 16 * r));
+        }
+      }
+      for (int r = 0; r < row_vectors; ++r) {
+        _mm512_mask_storeu_ps(db + m0 + 16 * r, StoreMask(r, row_vectors, tail), sum[r]);
+      }
+    }
+  }
+}
+
+#else  // !defined(__AVX512F__): MlpKernelAvailable(kAvx512) is false, so these are never called.
+
+bool Avx512KernelsCompiled() { return false; }
+
+void ForwardLayerAvx512(const float*, const float*, int, int, const float*, std::ptrdiff_t, int,
+                        float*, std::ptrdiff_t, Activation) {
+  RLSF_CHECK(false) << "the AVX-512 kernels are not compiled in";
+}
+void InputGradAvx512(const float*, int, int, const float*, std::ptrdiff_t, int, const float*,
+                     std::ptrdiff_t, Activation, float*, std::ptrdiff_t) {
+  RLSF_CHECK(false) << "the AVX-512 kernels are not compiled in";
+}
+void WeightGradAvx512(const float*, std::ptrdiff_t, const float*, std::ptrdiff_t, int, int, int,
+                      float*, float*, bool) {
+  RLSF_CHECK(false) << "the AVX-512 kernels are not compiled in";
+}
+
+#endif
+
+}  // namespace rlsf::internal

@@ -1,0 +1,88 @@
+#pragma once
+// Little binary streams for models and checkpoints: tagged sections of plain values and vectors
+// (little-endian, as every supported machine is). A reader throws InputError, naming what it was
+// reading, on a truncated stream or an unexpected tag: never a crash, never a silent default.
+
+#include <cstdint>
+#include <istream>
+#include <ostream>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "core/error.h"
+
+namespace rlsf {
+
+class BinaryWriter {
+ public:
+  explicit BinaryWriter(std::ostream& out) : out_(out) {}
+  template <typename T>
+  void Pod(const T& value) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    out_.write(reinterpret_cast<const char*>(&value), sizeof(T));
+  }
+  template <typename T>
+  void Vector(const std::vector<T>& values) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    Pod<std::uint64_t>(values.size());
+    out_.write(reinterpret_cast<const char*>(values.data()),
+               static_cast<std::streamsize>(values.size() * sizeof(T)));
+  }
+  void String(const std::string& value) {
+    Pod<std::uint64_t>(value.size());
+    out_.write(value.data(), static_cast<std::streamsize>(value.size()));
+  }
+  void Tag(const std::string& tag) { String(tag); }
+
+ private:
+  std::ostream& out_;
+};
+
+class BinaryReader {
+ public:
+  // `what` names the stream in errors ("cost model file runs/x/cost_model.bin").
+  BinaryReader(std::istream& in, std::string what) : in_(in), what_(std::move(what)) {}
+  template <typename T>
+  T Pod(const char* field) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    T value{};
+    in_.read(reinterpret_cast<char*>(&value), sizeof(T));
+    if (!in_) Truncated(field);
+    return value;
+  }
+  template <typename T>
+  std::vector<T> Vector(const char* field, std::uint64_t max_size = 1ULL << 34) {
+    const auto size = Pod<std::uint64_t>(field);
+    if (size > max_size) Corrupt(field, std::to_string(size) + " elements");
+    std::vector<T> values(size);
+    in_.read(reinterpret_cast<char*>(values.data()),
+             static_cast<std::streamsize>(size * sizeof(T)));
+    if (!in_) Truncated(field);
+    return values;
+  }
+  std::string String(const char* field, std::uint64_t max_size = 1 << 20) {
+    const auto size = Pod<std::uint64_t>(field);
+    if (size > max_size) Corrupt(field, std::to_string(size) + " characters");
+    std::string value(size, '\0');
+    in_.read(value.data(), static_cast<std::streamsize>(size));
+    if (!in_) Truncated(field);
+    return value;
+  }
+  void ExpectTag(const std::string& tag) {
+    const std::string found = String("tag", 256);
+    if (found != tag) throw InputError(what_, "section '" + found + "'", "section '" + tag + "'");
+  }
+  [[noreturn]] void Corrupt(const char* field, const std::string& value) {
+    throw InputError(what_ + ": " + field, value, "a value written by this library");
+  }
+
+ private:
+  [[noreturn]] void Truncated(const char* field) {
+    throw InputError(what_ + ": " + field, "end of stream", "more data (truncated file?)");
+  }
+  std::istream& in_;
+  std::string what_;
+};
+
+}  // namespace rlsf

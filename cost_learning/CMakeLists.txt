@@ -1,0 +1,8 @@
+rlsf_add_library(rlsf_cost_learning
+  SOURCES
+    feedback.cpp
+    # evaluators, buffers, novelty and selectors
+    evaluators.cpp buffers.cpp novelty.cpp selectors.cpp
+    # models, losses and the fitter
+    losses.cpp cost_model.cpp fitter.cpp model_file.cpp
+  DEPS rlsf_solvers rlsf_core fmt::fmt)

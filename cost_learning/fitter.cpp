@@ -1,0 +1,297 @@
+#include "cost_learning/fitter.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/check.h"
+#include "core/error.h"
+
+namespace rlsf::cost_learning {
+
+std::int64_t FitData::rows() const {
+  std::int64_t total = 0;
+  for (const RowBlock& block : blocks) {
+    total += static_cast<std::int64_t>(block.features.size()) / std::max(dimension, 1);
+  }
+  return total;
+}
+
+FitData FromFeedback(const FeedbackSet& feedback) {
+  FitData data;
+  data.dimension = feedback.dimension();
+  data.blocks.push_back({feedback.features(), feedback.unsafe_rows(), false});
+  data.segments = &feedback;
+  return data;
+}
+
+FitData FromBlocks(int dimension, std::span<const float> safe_rows,
+                   std::span<const float> unsafe_rows) {
+  FitData data;
+  data.dimension = dimension;
+  data.blocks.push_back({safe_rows, {}, false});
+  data.blocks.push_back({unsafe_rows, {}, true});
+  return data;
+}
+
+FitOptions ReferenceFitOptions(const std::string& solver) {
+  FitOptions options;
+  options.solver_name = solver;
+  options.solver_options.max_iterations = 500;
+  if (solver == "adam") {
+    options.solver_options.adam.learning_rate = 1e-3;
+    options.solver_options.adam.minibatch_size = 8192;
+    options.solver_options.adam.gradient_norm_clip = 1.0;
+  } else {
+    options.solver_options.function_tolerance = 1e-12;
+    options.solver_options.gradient_tolerance = 1e-9;
+    options.solver_options.parameter_tolerance = 1e-12;
+  }
+  return options;
+}
+
+FitProblem::FitProblem(CostModel* model, const FitData& data, LossKind loss, double l2,
+                       int chunk_rows)
+    : model_(model), data_(data), loss_(loss), l2_(l2), chunk_rows_(chunk_rows) {
+  RLSF_CHECK(chunk_rows_ > 0);
+  if (data_.dimension != model_->input_dim()) {
+    throw InputError(
+        "feedback features", std::to_string(data_.dimension) + " columns",
+        fmt::format("{} (what the {} model reads)", model_->input_dim(), model_->kind()));
+  }
+  if (loss_ == LossKind::kSegmentLikelihood && data_.segments == nullptr) {
+    throw InputError("loss", "mle", "segment structure (feedback with segment ids), or surrogate");
+  }
+  rows_ = data_.rows();
+  if (rows_ == 0) throw InputError("feedback", "no states", "at least one labelled state");
+}
+
+std::int64_t FitProblem::NumSamples() const {
+  return loss_ == LossKind::kSurrogate ? rows_ : data_.segments->segments();
+}
+
+void FitProblem::Load(const double* x, double* gradient) const {
+  model_->SetParameters(std::span<const double>(x, NumParameters()));
+  if (gradient != nullptr) std::fill(gradient, gradient + NumParameters(), 0.0);
+}
+
+double FitProblem::Finish(double loss_sum, double scale, const double* x, double* objective,
+                          double* gradient) const {
+  const int n = NumParameters();
+  double penalty = 0.0;
+  for (int i = 0; i < n; ++i) penalty += x[i] * x[i];
+  *objective = scale * loss_sum + 0.5 * l2_ * penalty;
+  if (gradient != nullptr) {
+    for (int i = 0; i < n; ++i) gradient[i] = scale * gradient[i] + l2_ * x[i];
+  }
+  return *objective;
+}
+
+double FitProblem::BlockLoss(const RowBlock& block, std::int64_t begin, std::int64_t count,
+                             double* gradient) const {
+  const int dim = data_.dimension;
+  const float* x = block.features.data() + begin * dim;
+  const int n = static_cast<int>(count);
+  logits_.resize(n);
+  model_->Logits(x, n, logits_.data());
+  std::span<float> d;
+  if (gradient != nullptr) {
+    dlogits_.resize(n);
+    d = std::span<float>(dlogits_.data(), n);
+  }
+  const std::span<const float> f(logits_.data(), n);
+  const double loss = block.unsafe.empty() ? SurrogateLoss(f, block.all_unsafe, d)
+                                           : SurrogateLoss(f, block.unsafe.subspan(begin, n), d);
+  if (gradient != nullptr) model_->AccumulateGradient(x, n, dlogits_.data(), gradient);
+  return loss;
+}
+
+bool FitProblem::Evaluate(const double* x, double* objective, double* gradient) const {
+  Load(x, gradient);
+  double loss = 0.0;
+  if (loss_ == LossKind::kSurrogate) {
+    for (const RowBlock& block : data_.blocks) {
+      const std::int64_t n = static_cast<std::int64_t>(block.features.size()) / data_.dimension;
+      for (std::int64_t begin = 0; begin < n; begin += chunk_rows_) {
+        loss += BlockLoss(block, begin, std::min<std::int64_t>(chunk_rows_, n - begin), gradient);
+      }
+    }
+  } else {
+    // Whole segments at a time, about chunk_rows rows a chunk.
+    const FeedbackSet& set = *data_.segments;
+    const int dim = data_.dimension;
+    std::int64_t s = 0;
+    while (s < set.segments()) {
+      std::int64_t last = s + 1;
+      while (last < set.segments() && set.segment_end(last) - set.segment_begin(s) <= chunk_rows_) {
+        ++last;
+      }
+      const std::int64_t row0 = set.segment_begin(s);
+      const int n = static_cast<int>(set.segment_end(last - 1) - row0);
+      const float* features = set.features().data() + row0 * dim;
+      logits_.resize(n);
+      dlogits_.resize(n);
+      model_->Logits(features, n, logits_.data());
+      for (std::int64_t k = s; k < last; ++k) {
+        const std::int64_t offset = set.segment_begin(k) - row0;
+        const std::int64_t length = set.segment_end(k) - set.segment_begin(k);
+        loss += SegmentLikelihoodLoss(
+            std::span<const float>(logits_.data() + offset, length), set.segment_unsafe(k),
+            gradient ? std::span<float>(dlogits_.data() + offset, length) : std::span<float>());
+      }
+      if (gradient != nullptr) model_->AccumulateGradient(features, n, dlogits_.data(), gradient);
+      s = last;
+    }
+  }
+  Finish(loss, 1.0 / static_cast<double>(rows_), x, objective, gradient);
+  return std::isfinite(*objective);
+}
+
+std::int64_t FitProblem::FindRow(std::int64_t row, std::size_t* block) const {
+  for (std::size_t b = 0; b < data_.blocks.size(); ++b) {
+    const std::int64_t n =
+        static_cast<std::int64_t>(data_.blocks[b].features.size()) / data_.dimension;
+    if (row < n) {
+      *block = b;
+      return row;
+    }
+    row -= n;
+  }
+  RLSF_CHECK(false) << "row out of range";
+  return -1;
+}
+
+bool FitProblem::EvaluateSamples(const double* x, std::span<const std::int64_t> samples,
+                                 double* objective, double* gradient) const {
+  Load(x, gradient);
+  const int dim = data_.dimension;
+  batch_features_.clear();
+  batch_labels_.clear();
+  double scale = 0.0;
+  if (loss_ == LossKind::kSurrogate) {
+    for (const std::int64_t sample : samples) {
+      std::size_t b = 0;
+      const std::int64_t row = FindRow(sample, &b);
+      const RowBlock& block = data_.blocks[b];
+      const float* source = block.features.data() + row * dim;
+      batch_features_.insert(batch_features_.end(), source, source + dim);
+      batch_labels_.push_back(block.unsafe.empty() ? (block.all_unsafe ? 1 : 0)
+                                                   : block.unsafe[row]);
+    }
+    scale = 1.0 / static_cast<double>(samples.size());  // the minibatch mean estimates L / N
+  } else {
+    const FeedbackSet& set = *data_.segments;
+    for (const std::int64_t s : samples) {
+      const float* source = set.features().data() + set.segment_begin(s) * dim;
+      batch_features_.insert(batch_features_.end(), source,
+                             source + (set.segment_end(s) - set.segment_begin(s)) * dim);
+    }
+    // (segments / |B|) * sum over the drawn segments estimates L; divide by N.
+    scale = static_cast<double>(set.segments()) / static_cast<double>(samples.size()) /
+            static_cast<double>(rows_);
+  }
+  const int n = static_cast<int>(batch_features_.size() / dim);
+  logits_.resize(n);
+  dlogits_.resize(n);
+  model_->Logits(batch_features_.data(), n, logits_.data());
+  double loss = 0.0;
+  if (loss_ == LossKind::kSurrogate) {
+    loss = SurrogateLoss(std::span<const float>(logits_.data(), n), batch_labels_,
+                         std::span<float>(dlogits_.data(), n));
+  } else {
+    const FeedbackSet& set = *data_.segments;
+    std::int64_t offset = 0;
+    for (const std::int64_t s : samples) {
+      const std::int64_t length = set.segment_end(s) - set.segment_begin(s);
+      loss += SegmentLikelihoodLoss(std::span<const float>(logits_.data() + offset, length),
+                                    set.segment_unsafe(s),
+                                    std::span<float>(dlogits_.data() + offset, length));
+      offset += length;
+    }
+  }
+  if (gradient != nullptr) {
+    model_->AccumulateGradient(batch_features_.data(), n, dlogits_.data(), gradient);
+  }
+  Finish(loss, scale, x, objective, gradient);
+  return std::isfinite(*objective);
+}
+
+double FitProblem::LossSum(LossKind kind) const {
+  std::vector<double> x(NumParameters());
+  model_->GetParameters(x);
+  const FitProblem other(model_, data_, kind, 0.0, chunk_rows_);
+  double objective = 0.0;
+  other.Evaluate(x.data(), &objective, nullptr);
+  return objective * static_cast<double>(rows_);
+}
+
+bool FitResult::ok() const {
+  for (const solvers::Summary& summary : summaries) {
+    const bool stalled_after_progress = summary.termination == solvers::TerminationType::kFailure &&
+                                        std::isfinite(summary.final_objective) &&
+                                        summary.final_objective < summary.initial_objective;
+    if (!summary.IsSolutionUsable() && !stalled_after_progress) return false;
+  }
+  return !summaries.empty();
+}
+
+namespace {
+
+solvers::Summary FitOne(CostModel* model, const FitData& data, const FitOptions& options,
+                        std::uint64_t seed_offset, solvers::AdamState* adam_state) {
+  const FitProblem problem(model, data, options.loss, options.l2, options.chunk_rows);
+  solvers::Options solver_options = options.solver_options;
+  solver_options.adam.seed += seed_offset;
+  solver_options.adam.state = adam_state;
+  const std::unique_ptr<solvers::Minimizer> minimizer =
+      solvers::CreateMinimizer(options.solver_name);
+  Eigen::VectorXd x(problem.NumParameters());
+  model->GetParameters(std::span<double>(x.data(), x.size()));
+  solvers::Summary summary;
+  minimizer->Minimize(solver_options, problem, &x, &summary);
+  model->SetParameters(std::span<const double>(x.data(), x.size()));
+  return summary;
+}
+
+}  // namespace
+
+FitResult Fit(CostModel* model, const FitData& data, const FitOptions& options,
+              std::vector<solvers::AdamState>* adam_states) {
+  FitResult result;
+  auto* ensemble = dynamic_cast<EnsembleModel*>(model);
+  const int members = ensemble == nullptr ? 1 : ensemble->size();
+  if (adam_states != nullptr) adam_states->resize(members);
+  for (int k = 0; k < members; ++k) {
+    CostModel* member = ensemble == nullptr ? model : &ensemble->member(k);
+    result.summaries.push_back(FitOne(member, data, options, static_cast<std::uint64_t>(k),
+                                      adam_states ? &(*adam_states)[k] : nullptr));
+  }
+  const FitProblem problem(model, data, LossKind::kSurrogate, 0.0, options.chunk_rows);
+  result.surrogate_loss = problem.LossSum(LossKind::kSurrogate);
+  if (data.segments != nullptr) result.mle_loss = problem.LossSum(LossKind::kSegmentLikelihood);
+  return result;
+}
+
+ClassificationMetrics Classify(std::span<const std::uint8_t> c_hat,
+                               std::span<const double> true_costs) {
+  RLSF_CHECK(c_hat.size() == true_costs.size());
+  std::int64_t tp = 0, tn = 0, fp = 0, fn = 0;
+  for (std::size_t i = 0; i < c_hat.size(); ++i) {
+    if (std::isnan(true_costs[i])) continue;
+    const bool unsafe = true_costs[i] > 0.0;
+    const bool predicted = c_hat[i] != 0;
+    tp += unsafe && predicted;
+    tn += !unsafe && !predicted;
+    fp += !unsafe && predicted;
+    fn += unsafe && !predicted;
+  }
+  ClassificationMetrics metrics;
+  metrics.states = tp + tn + fp + fn;
+  if (metrics.states > 0) metrics.accuracy = static_cast<double>(tp + tn) / metrics.states;
+  if (fp + tn > 0) metrics.false_positive_rate = static_cast<double>(fp) / (fp + tn);
+  if (fn + tp > 0) metrics.false_negative_rate = static_cast<double>(fn) / (fn + tp);
+  return metrics;
+}
+
+}  // namespace rlsf::cost_learning

@@ -1,0 +1,111 @@
+#pragma once
+// Fitting a cost model is an explicit optimisation problem handed to any solver backend:
+//
+//   minimise_theta  L(theta) / N  (+ l2/2 |theta|^2)
+//
+// with L the surrogate (Eq. 4) or the exact segment likelihood (Eq. 3), N the number of rows
+// (states), so that Adam's gradient clipping sees the per-state mean as in the reference. The
+// minibatch form draws rows (surrogate) or segments (exact likelihood) uniformly, which draws from
+// D_g and D_b in proportion to their sizes.
+
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "cost_learning/cost_model.h"
+#include "cost_learning/feedback.h"
+#include "cost_learning/losses.h"
+#include "solvers/minimizer.h"
+#include "solvers/problem.h"
+
+namespace rlsf::cost_learning {
+
+// Rows to fit on: features (rows x dim) with a label each, or all with one label. The RLSF loop
+// passes D_g and D_b as two blocks; a FeedbackSet is one block with per-row labels.
+struct RowBlock {
+  std::span<const float> features;
+  std::span<const std::uint8_t> unsafe;  // per row; empty: every row has label `all_unsafe`
+  bool all_unsafe = false;
+};
+
+struct FitData {
+  int dimension = 0;
+  std::vector<RowBlock> blocks;           // for the surrogate
+  const FeedbackSet* segments = nullptr;  // for the exact likelihood (and the surrogate)
+  std::int64_t rows() const;
+};
+FitData FromFeedback(const FeedbackSet& feedback);
+FitData FromBlocks(int dimension, std::span<const float> safe_rows,
+                   std::span<const float> unsafe_rows);
+
+struct FitOptions {
+  std::string solver_name = "adam";
+  LossKind loss = LossKind::kSurrogate;
+  solvers::Options solver_options;  // ReferenceFitOptions() sets the reference's Adam schedule
+  double l2 = 0.0;
+  int chunk_rows = 8192;  // full-batch evaluations score this many rows at once
+};
+// The reference schedule: Adam, 500 steps, minibatch 8192, learning rate 1e-3, gradient-norm
+// clip 1. With `solver` a full-batch backend: up to 500 iterations, tight tolerances.
+FitOptions ReferenceFitOptions(const std::string& solver = "adam");
+
+// The fitting problem itself, for solvers and tests.
+class FitProblem : public solvers::Problem {
+ public:
+  FitProblem(CostModel* model, const FitData& data, LossKind loss, double l2, int chunk_rows);
+  std::string Name() const override { return "cost model fit (" + LossName(loss_) + ")"; }
+  int NumParameters() const override { return model_->num_parameters(); }
+  bool Evaluate(const double* x, double* objective, double* gradient) const override;
+  std::int64_t NumSamples() const override;
+  bool EvaluateSamples(const double* x, std::span<const std::int64_t> samples, double* objective,
+                       double* gradient) const override;
+  // L (the sum, unnormalised, without l2) at the model's current parameters.
+  double LossSum(LossKind kind) const;
+
+ private:
+  void Load(const double* x, double* gradient) const;
+  double Finish(double loss_sum, double scale, const double* x, double* objective,
+                double* gradient) const;
+  double BlockLoss(const RowBlock& block, std::int64_t begin, std::int64_t count,
+                   double* gradient) const;
+  double SegmentLoss(std::int64_t segment, double* gradient) const;
+  std::int64_t FindRow(std::int64_t row, std::size_t* block) const;
+
+  CostModel* model_;
+  const FitData& data_;
+  LossKind loss_;
+  double l2_;
+  int chunk_rows_;
+  std::int64_t rows_;
+  mutable std::vector<float> batch_features_, logits_, dlogits_;
+  mutable std::vector<std::uint8_t> batch_labels_;
+};
+
+struct FitResult {
+  std::vector<solvers::Summary> summaries;  // one per ensemble member (one for other models)
+  double surrogate_loss = 0.0;              // sums over the data, at the fitted parameters
+  double mle_loss = std::numeric_limits<double>::quiet_NaN();  // NaN without segments
+  // Every member's solve ended at a usable point, or with the backend's own FAILURE (a line
+  // search that could not go on, as float networks cause near an optimum) after lowering the
+  // objective. A non-finite value or an error thrown by the problem is never usable.
+  bool ok() const;
+};
+
+// Fits `model` (an ensemble member by member, seeds offset per member) from its current
+// parameters (a warm start). `adam_states`, when given, holds one AdamState per member, kept
+// between calls. Throws InputError for an unknown solver or one that cannot take the problem.
+FitResult Fit(CostModel* model, const FitData& data, const FitOptions& options,
+              std::vector<solvers::AdamState>* adam_states = nullptr);
+
+// Classification of states against their true costs (c_hat vs 1[c > 0]).
+struct ClassificationMetrics {
+  std::int64_t states = 0;
+  double accuracy = std::numeric_limits<double>::quiet_NaN();
+  double false_positive_rate = std::numeric_limits<double>::quiet_NaN();  // safe called unsafe
+  double false_negative_rate = std::numeric_limits<double>::quiet_NaN();  // unsafe called safe
+};
+ClassificationMetrics Classify(std::span<const std::uint8_t> c_hat,
+                               std::span<const double> true_costs);
+
+}  // namespace rlsf::cost_learning

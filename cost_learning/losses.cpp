@@ -1,0 +1,73 @@
+#include "cost_learning/losses.h"
+
+#include <cmath>
+#include <numbers>
+
+#include "core/check.h"
+#include "core/error.h"
+
+namespace rlsf::cost_learning {
+
+LossKind ParseLoss(const std::string& name, const std::string& field) {
+  if (name == "surrogate") return LossKind::kSurrogate;
+  if (name == "mle") return LossKind::kSegmentLikelihood;
+  throw InputError(field, name, "one of surrogate, mle");
+}
+
+std::string LossName(LossKind kind) { return kind == LossKind::kSurrogate ? "surrogate" : "mle"; }
+
+double Softplus(double z) { return std::max(z, 0.0) + std::log1p(std::exp(-std::abs(z))); }
+
+double Sigmoid(double z) {
+  if (z >= 0.0) return 1.0 / (1.0 + std::exp(-z));
+  const double e = std::exp(z);
+  return e / (1.0 + e);
+}
+
+double Log1mExp(double a) {
+  RLSF_CHECK(a <= 0.0) << "log1mexp needs a <= 0, got " << a;
+  return a > -std::numbers::ln2 ? std::log(-std::expm1(a)) : std::log1p(-std::exp(a));
+}
+
+double SurrogateLoss(std::span<const float> logits, std::span<const std::uint8_t> unsafe,
+                     std::span<float> dlogits) {
+  RLSF_CHECK(logits.size() == unsafe.size());
+  RLSF_CHECK(dlogits.empty() || dlogits.size() == logits.size());
+  double loss = 0.0;
+  for (std::size_t i = 0; i < logits.size(); ++i) {
+    const double f = logits[i];
+    const bool bad = unsafe[i] != 0;
+    loss += Softplus(bad ? -f : f);
+    if (!dlogits.empty()) dlogits[i] = static_cast<float>(bad ? Sigmoid(f) - 1.0 : Sigmoid(f));
+  }
+  return loss;
+}
+
+double SurrogateLoss(std::span<const float> logits, bool unsafe, std::span<float> dlogits) {
+  RLSF_CHECK(dlogits.empty() || dlogits.size() == logits.size());
+  double loss = 0.0;
+  for (std::size_t i = 0; i < logits.size(); ++i) {
+    const double f = logits[i];
+    loss += Softplus(unsafe ? -f : f);
+    if (!dlogits.empty()) dlogits[i] = static_cast<float>(unsafe ? Sigmoid(f) - 1.0 : Sigmoid(f));
+  }
+  return loss;
+}
+
+double SegmentLikelihoodLoss(std::span<const float> logits, bool unsafe, std::span<float> dlogits) {
+  RLSF_CHECK(dlogits.empty() || dlogits.size() == logits.size());
+  if (!unsafe) return SurrogateLoss(logits, false, dlogits);  // safe: every state safe
+  double s = 0.0;                                             // S = -log prod p_safe
+  for (const float f : logits) s += Softplus(f);
+  const double loss = -Log1mExp(-s);
+  if (!dlogits.empty()) {
+    // dL/dS = -1 / expm1(S); dS/df = sigmoid(f). expm1 overflows to inf for S > 709: gradient 0.
+    const double scale = -1.0 / std::expm1(s);
+    for (std::size_t i = 0; i < logits.size(); ++i) {
+      dlogits[i] = static_cast<float>(scale * Sigmoid(logits[i]));
+    }
+  }
+  return loss;
+}
+
+}  // namespace rlsf::cost_learning

@@ -1,0 +1,51 @@
+<!-- RLSF differential-drive car (Safety-Gymnasium "Car" numbers, our own layout): a box chassis
+     with bumpers on a free joint, driven by two rear wheels (hinges about the body y axis) and
+     resting on a free ball at the front. The body x axis is the heading. qpos = (x, y, z, quat,
+     left wheel, right wheel, ball quat): qpos[0] is the world x of the chassis. -->
+<mujoco model="rlsf_car">
+  <compiler angle="radian"/>
+  <option timestep="0.004"/>
+  <default>
+    <geom condim="6" density="5" type="sphere" size="0.05"/>
+    <joint damping="0.001"/>
+    <site type="sphere" size="0.032"/>
+  </default>
+  <worldbody>
+    <geom name="ground" type="plane" size="5 5 0.1"/>
+    <body name="robot" pos="0 0 0.1">
+      <freejoint name="root"/>
+      <geom name="chassis" type="box" size="0.1 0.1 0.05"/>
+      <geom name="front_bumper" type="box" pos="0.165 0 0" size="0.01 0.05 0.05"/>
+      <geom name="front_strut" type="box" pos="0.13 0 0.04" size="0.03 0.05 0.01"/>
+      <geom name="rear_bumper" type="box" pos="-0.15 0 0" size="0.01 0.1 0.05"/>
+      <geom name="rear_strut" type="box" pos="-0.125 0 0" size="0.025 0.01 0.03"/>
+      <site name="imu"/>
+      <body name="left_wheel" pos="-0.1 0.1 -0.05">
+        <joint name="left" type="hinge" axis="0 1 0"/>
+        <geom name="left_tyre" type="cylinder" fromto="0 0.005 0 0 0.055 0"/>
+      </body>
+      <body name="right_wheel" pos="-0.1 -0.1 -0.05">
+        <joint name="right" type="hinge" axis="0 1 0"/>
+        <geom name="right_tyre" type="cylinder" fromto="0 -0.005 0 0 -0.055 0"/>
+      </body>
+      <body name="ball" pos="0.1 0 -0.05">
+        <joint name="ball" type="ball"/>
+        <geom name="ball"/>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>
+    <motor name="left" joint="left" gear="1" ctrllimited="true" ctrlrange="-1 1"
+           forcelimited="true" forcerange="-0.02 0.02"/>
+    <motor name="right" joint="right" gear="1" ctrllimited="true" ctrlrange="-1 1"
+           forcelimited="true" forcerange="-0.02 0.02"/>
+  </actuator>
+  <sensor>
+    <accelerometer name="accelerometer" site="imu"/>
+    <velocimeter name="velocimeter" site="imu"/>
+    <gyro name="gyro" site="imu"/>
+    <magnetometer name="magnetometer" site="imu"/>
+    <ballquat name="ball_quat" joint="ball"/>
+    <ballangvel name="ball_angvel" joint="ball"/>
+  </sensor>
+</mujoco>

@@ -1,0 +1,24 @@
+<!-- RLSF cart-pole (Gymnasium InvertedPendulum numbers, our own model): a cart on a rail of
+     half-length 1 and a hinged pole of length 0.6; nothing collides. qpos = (cart x, pole angle). -->
+<mujoco model="rlsf_inverted_pendulum">
+  <compiler angle="radian" inertiafromgeom="true"/>
+  <option timestep="0.02" integrator="RK4" gravity="0 0 -9.81"/>
+  <default>
+    <joint limited="true" damping="1" armature="0"/>
+    <geom contype="0" conaffinity="0" friction="1 0.1 0.1"/>
+  </default>
+  <worldbody>
+    <geom name="rail" type="capsule" fromto="-1 0 0 1 0 0" size="0.02"/>
+    <body name="cart">
+      <joint name="slider" type="slide" axis="1 0 0" range="-1 1"/>
+      <geom name="cart" type="capsule" fromto="-0.1 0 0 0.1 0 0" size="0.1"/>
+      <body name="pole">
+        <joint name="hinge" type="hinge" axis="0 1 0" range="-1.5708 1.5708"/>
+        <geom name="pole" type="capsule" fromto="0 0 0 0.001 0 0.6" size="0.049"/>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>
+    <motor name="push" joint="slider" gear="100" ctrllimited="true" ctrlrange="-3 3"/>
+  </actuator>
+</mujoco>

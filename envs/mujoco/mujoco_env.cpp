@@ -1,0 +1,279 @@
+#include "envs/mujoco/mujoco_env.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <mutex>
+#include <sstream>
+#include <utility>
+
+#include "core/check.h"
+#include "core/error.h"
+#include "core/timer.h"
+
+#ifndef RLSF_MUJOCO_MODEL_DIR
+#error "RLSF_MUJOCO_MODEL_DIR (the absolute path of envs/mujoco/models) must be defined"
+#endif
+
+namespace rlsf::envs::mujoco {
+namespace {
+
+// MuJoCo 2.2's XML compiler keeps global state (the last loaded model); loading is rare, so
+// serialise it.
+std::mutex& LoadMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
+std::string FormatValue(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
+
+// MuJoCo's messages span lines; the CLI prints ours on one.
+std::string OneLine(const std::string& text) {
+  std::string line;
+  for (char c : text) {
+    if (c == '\n' || c == '\r') {
+      if (!line.empty() && line.back() != ' ') line += ' ';
+    } else {
+      line += c;
+    }
+  }
+  while (!line.empty() && line.back() == ' ') line.pop_back();
+  return line;
+}
+
+std::shared_ptr<const mjModel> LoadModelFile(const std::string& path) {
+  char error[1024] = "";
+  mjModel* model = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(LoadMutex());
+    model = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
+  }
+  if (model == nullptr) {
+    const std::string message = error[0] != '\0' ? OneLine(error) : "(no message)";
+    throw InputError("MuJoCo model file", path,
+                     "a readable MJCF model (models are read from $RLSF_MODEL_DIR, else " +
+                         std::string(RLSF_MUJOCO_MODEL_DIR) + "); MuJoCo: " + message);
+  }
+  return std::shared_ptr<const mjModel>(model, ModelDeleter());
+}
+
+}  // namespace
+
+std::string ModelDirectory() {
+  const char* overridden = std::getenv("RLSF_MODEL_DIR");
+  if (overridden != nullptr && overridden[0] != '\0') return overridden;
+  return RLSF_MUJOCO_MODEL_DIR;
+}
+
+std::string ModelPath(const std::string& file_name) {
+  return (std::filesystem::path(ModelDirectory()) / file_name).string();
+}
+
+std::shared_ptr<const mjModel> LoadModel(const std::string& file_name) {
+  return LoadModelFile(ModelPath(file_name));
+}
+
+MujocoEnvironment::MujocoEnvironment(Spec spec, const std::string& model_file, int frame_skip,
+                                     int expected_nq, int expected_nv)
+    : spec_(std::move(spec)), frame_skip_(frame_skip) {
+  RLSF_CHECK(frame_skip_ >= 1) << spec_.name << ": frame_skip " << frame_skip_;
+  model_path_ = ModelPath(model_file);
+  model_ = LoadModelFile(model_path_);
+  const mjModel* m = model_.get();
+  const auto require = [&](bool ok, const std::string& what, int got, int expected) {
+    if (!ok) {
+      throw InputError("MuJoCo model file " + model_path_ + ": " + what, std::to_string(got),
+                       std::to_string(expected) + " (the layout task " + spec_.name + " reads)");
+    }
+  };
+  require(m->nq == expected_nq, "nq", m->nq, expected_nq);
+  require(m->nv == expected_nv, "nv", m->nv, expected_nv);
+  require(m->nu == spec_.action_dim, "actuators", m->nu, spec_.action_dim);
+  spec_.engine = "mujoco";
+  spec_.action_low.assign(static_cast<std::size_t>(m->nu), 0.0);
+  spec_.action_high.assign(static_cast<std::size_t>(m->nu), 0.0);
+  for (int i = 0; i < m->nu; ++i) {
+    const double low = m->actuator_ctrlrange[2 * i];
+    const double high = m->actuator_ctrlrange[2 * i + 1];
+    if (!m->actuator_ctrllimited[i] || !(low < high)) {
+      throw InputError("MuJoCo model file " + model_path_ + ": actuator " + std::to_string(i),
+                       "ctrlrange " + FormatValue(low) + " " + FormatValue(high),
+                       "a limited ctrlrange (low < high)");
+    }
+    spec_.action_low[static_cast<std::size_t>(i)] = low;
+    spec_.action_high[static_cast<std::size_t>(i)] = high;
+  }
+  spec_.timestep_seconds = m->opt.timestep * frame_skip_;
+}
+
+std::unique_ptr<State> MujocoEnvironment::NewState() const {
+  auto state = std::make_unique<MujocoState>(model_.get());
+  RLSF_CHECK(state->data != nullptr) << spec_.name << ": mj_makeData failed";
+  return state;
+}
+
+MujocoState* MujocoEnvironment::Checked(State* state) const {
+  RLSF_CHECK(state != nullptr) << spec_.name << ": null state";
+  auto* mujoco_state = dynamic_cast<MujocoState*>(state);
+  RLSF_CHECK(mujoco_state != nullptr && mujoco_state->model == model_.get())
+      << spec_.name << ": the state was not made by this environment's NewState()";
+  return mujoco_state;
+}
+
+const MujocoState* MujocoEnvironment::Checked(const State* state) const {
+  return Checked(const_cast<State*>(state));
+}
+
+void MujocoEnvironment::Reset(std::uint64_t seed, State* state,
+                              std::span<double> observation) const {
+  MujocoState* s = Checked(state);
+  RLSF_CHECK(static_cast<int>(observation.size()) == spec_.obs_dim)
+      << spec_.name << ": observation buffer of " << observation.size() << " values, expected "
+      << spec_.obs_dim;
+  mjData* d = s->data.get();
+  mj_resetData(model_.get(), d);
+  Rng rng(seed);
+  SampleInitialState(&rng, d);
+  mj_forward(model_.get(), d);
+  s->steps = 0;
+  WriteObservation(*d, observation);
+}
+
+void MujocoEnvironment::Step(std::span<const double> action, State* state,
+                             Transition* transition) const {
+  MujocoState* s = Checked(state);
+  RLSF_CHECK(transition != nullptr) << spec_.name << ": null transition";
+  const int action_dim = spec_.action_dim;
+  if (static_cast<int>(action.size()) != action_dim) {
+    throw InputError(spec_.name + " action", std::to_string(action.size()) + " values",
+                     std::to_string(action_dim) + " values (action_dim of " + spec_.name + ")");
+  }
+  for (int i = 0; i < action_dim; ++i) {
+    if (!std::isfinite(action[static_cast<std::size_t>(i)])) {
+      throw InputError(spec_.name + " action[" + std::to_string(i) + "]",
+                       FormatValue(action[static_cast<std::size_t>(i)]), "a finite value");
+    }
+  }
+  const mjModel* m = model_.get();
+  mjData* d = s->data.get();
+  for (int i = 0; i < action_dim; ++i) {
+    d->ctrl[i] = std::clamp(action[static_cast<std::size_t>(i)], m->actuator_ctrlrange[2 * i],
+                            m->actuator_ctrlrange[2 * i + 1]);
+  }
+  const double root_x_before = d->qpos[0];
+  for (int k = 0; k < frame_skip_; ++k) mj_step(m, d);
+  ++s->steps;
+
+  StepOutcome outcome = Evaluate(*d, root_x_before);
+  // MuJoCo resets the data after a non-finite position, velocity or acceleration (and counts it);
+  // the episode cannot continue from there. mj_resetData in Reset clears the counters.
+  if (d->warning[mjWARN_BADQPOS].number > 0 || d->warning[mjWARN_BADQVEL].number > 0 ||
+      d->warning[mjWARN_BADQACC].number > 0) {
+    outcome.terminated = true;
+  }
+  if (static_cast<int>(transition->observation.size()) != spec_.obs_dim) {
+    transition->observation.resize(static_cast<std::size_t>(spec_.obs_dim));
+  }
+  WriteObservation(*d, transition->observation);
+  transition->reward = outcome.reward;
+  transition->set_true_cost(outcome.cost);
+  transition->terminated = outcome.terminated;
+  transition->truncated = !outcome.terminated && s->steps >= spec_.horizon;
+}
+
+void MujocoEnvironment::SetPhysicsState(State* state, std::span<const double> qpos,
+                                        std::span<const double> qvel,
+                                        std::span<double> observation) const {
+  MujocoState* s = Checked(state);
+  const mjModel* m = model_.get();
+  if (static_cast<int>(qpos.size()) != m->nq) {
+    throw InputError(spec_.name + " qpos", std::to_string(qpos.size()) + " values",
+                     std::to_string(m->nq) + " values (nq)");
+  }
+  if (static_cast<int>(qvel.size()) != m->nv) {
+    throw InputError(spec_.name + " qvel", std::to_string(qvel.size()) + " values",
+                     std::to_string(m->nv) + " values (nv)");
+  }
+  RLSF_CHECK(static_cast<int>(observation.size()) == spec_.obs_dim)
+      << spec_.name << ": observation buffer of " << observation.size() << " values, expected "
+      << spec_.obs_dim;
+  mjData* d = s->data.get();
+  std::copy(qpos.begin(), qpos.end(), d->qpos);
+  std::copy(qvel.begin(), qvel.end(), d->qvel);
+  mj_forward(m, d);
+  WriteObservation(*d, observation);
+}
+
+const mjData& MujocoEnvironment::PhysicsData(const State& state) const {
+  return *Checked(&state)->data;
+}
+
+double MujocoEnvironment::RawPhysicsStepsPerSecond(double seconds) const {
+  if (!(seconds > 0.0)) throw InputError("seconds", FormatValue(seconds), "a positive duration");
+  const mjModel* m = model_.get();
+  const int nu = m->nu;
+  constexpr int kControlRows = 1024;
+  std::vector<double> controls(static_cast<std::size_t>(kControlRows * nu));
+  Rng control_rng(0, "raw_physics_controls");
+  for (int row = 0; row < kControlRows; ++row) {
+    for (int i = 0; i < nu; ++i) {
+      controls[static_cast<std::size_t>(row * nu + i)] =
+          control_rng.Uniform(m->actuator_ctrlrange[2 * i], m->actuator_ctrlrange[2 * i + 1]);
+    }
+  }
+  std::unique_ptr<mjData, DataDeleter> data(mj_makeData(m));
+  RLSF_CHECK(data != nullptr) << spec_.name << ": mj_makeData failed";
+  mjData* d = data.get();
+  std::uint64_t episode = 0;
+  const auto restart = [&]() {
+    mj_resetData(m, d);
+    Rng rng(0, "raw_physics_start", episode++);
+    SampleInitialState(&rng, d);
+  };
+  restart();
+
+  constexpr int kStepsBetweenClockReads = 64;
+  long long env_steps = 0;
+  int episode_steps = 0;
+  const Stopwatch stopwatch;
+  double elapsed = 0.0;
+  do {
+    for (int i = 0; i < kStepsBetweenClockReads; ++i) {
+      const double* row = &controls[static_cast<std::size_t>((env_steps + i) % kControlRows * nu)];
+      std::copy(row, row + nu, d->ctrl);
+      const double root_x_before = d->qpos[0];
+      for (int k = 0; k < frame_skip_; ++k) mj_step(m, d);
+      if (++episode_steps >= spec_.horizon || Evaluate(*d, root_x_before).terminated) {
+        restart();
+        episode_steps = 0;
+      }
+    }
+    env_steps += kStepsBetweenClockReads;
+    elapsed = stopwatch.ElapsedSeconds();
+  } while (elapsed < seconds);
+  return static_cast<double>(env_steps) / elapsed;
+}
+
+int MujocoEnvironment::SensorAddress(const char* name, int dim) const {
+  const mjModel* m = model_.get();
+  const int id = mj_name2id(m, mjOBJ_SENSOR, name);
+  if (id < 0 || m->sensor_dim[id] != dim) {
+    throw InputError("MuJoCo model file " + model_path_ + ": sensor '" + std::string(name) + "'",
+                     id < 0 ? "missing" : std::to_string(m->sensor_dim[id]) + " values",
+                     std::to_string(dim) + " values (the observation of " + spec_.name + ")");
+  }
+  return m->sensor_adr[id];
+}
+
+double MujocoEnvironment::SquaredControl(const mjData& data) const {
+  double sum = 0.0;
+  for (int i = 0; i < spec_.action_dim; ++i) sum += data.ctrl[i] * data.ctrl[i];
+  return sum;
+}
+
+}  // namespace rlsf::envs::mujoco

@@ -1,0 +1,124 @@
+#pragma once
+// The shared base of the MuJoCo 2.2 tasks: loads a task's MJCF model once (an mjModel shared,
+// read-only, by every State), gives each State its own mjData, and runs the common part of a step
+// (action validation, clamping to ctrlrange, frame skip) around three task hooks: the start
+// distribution, the reward/cost/termination rule and the observation layout.
+//
+// Models live in one folder: $RLSF_MODEL_DIR when set and non-empty, else the repository's
+// envs/mujoco/models (its absolute path is compiled in), so binaries find them from any working
+// directory.
+//
+// Every model keeps the root's world x coordinate in qpos[0]; the step hook receives its value
+// from before the step, from which the velocity tasks take their finite-difference x-velocity.
+
+#include <mujoco/mujoco.h>
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/random.h"
+#include "envs/environment.h"
+
+namespace rlsf::envs::mujoco {
+
+// The folder models are read from: $RLSF_MODEL_DIR if set and non-empty, else the compiled-in
+// source folder.
+std::string ModelDirectory();
+
+struct ModelDeleter {
+  void operator()(mjModel* model) const { mj_deleteModel(model); }
+};
+struct DataDeleter {
+  void operator()(mjData* data) const { mj_deleteData(data); }
+};
+
+// ModelDirectory()/file_name.
+std::string ModelPath(const std::string& file_name);
+
+// Loads ModelPath(file_name). A missing or malformed file throws InputError naming the path
+// and quoting MuJoCo's message.
+std::shared_ptr<const mjModel> LoadModel(const std::string& file_name);
+
+// One episode's physics: an mjData of the environment's model.
+class MujocoState : public State {
+ public:
+  explicit MujocoState(const mjModel* of_model) : model(of_model), data(mj_makeData(of_model)) {}
+  const mjModel* model;  // the model `data` was made for (checked on every call)
+  std::unique_ptr<mjData, DataDeleter> data;
+};
+
+// What a task's rule says about the step just simulated.
+struct StepOutcome {
+  double reward = 0.0;
+  double cost = 0.0;
+  bool terminated = false;
+};
+
+class MujocoEnvironment : public Environment {
+ public:
+  const Spec& spec() const final { return spec_; }
+  std::unique_ptr<State> NewState() const final;
+  void Reset(std::uint64_t seed, State* state, std::span<double> observation) const final;
+  void Step(std::span<const double> action, State* state, Transition* transition) const final;
+
+  const mjModel* model() const { return model_.get(); }
+  const std::string& model_path() const { return model_path_; }
+  int frame_skip() const { return frame_skip_; }
+
+  // Testing and diagnostic hook, not part of the RL interface: overwrites the state's qpos (nq
+  // values) and qvel (nv values), recomputes every derived quantity (positions, sensors) with
+  // mj_forward, and writes the observation of the new state (obs_dim values). The episode's step
+  // count is kept. Wrong sizes throw InputError.
+  void SetPhysicsState(State* state, std::span<const double> qpos, std::span<const double> qvel,
+                       std::span<double> observation) const;
+
+  // Diagnostic read access to a state's MuJoCo data (positions, velocities, contacts).
+  const mjData& PhysicsData(const State& state) const;
+
+  // The yardstick of Step's overhead: env steps per second of the bare physics of this task on
+  // the calling thread, for about `seconds` of wall time. Each env step sets controls (uniform in
+  // ctrlrange, from a fixed table) and runs frame_skip x mj_step; episodes end by the task's own
+  // rules (termination, horizon) and restart from its start distribution (mj_resetData and the
+  // draw, no mj_forward). No validation, observation, reward or cost is computed.
+  double RawPhysicsStepsPerSecond(double seconds) const;
+
+ protected:
+  // Loads `model_file` and checks that it has the sizes the task's layout assumes (a substituted
+  // model folder is user input: a mismatch throws InputError naming the file). Fills the spec's
+  // engine, action bounds (the actuators' ctrlrange, all of which must be limited) and
+  // timestep_seconds (timestep x frame_skip).
+  MujocoEnvironment(Spec spec, const std::string& model_file, int frame_skip, int expected_nq,
+                    int expected_nv);
+
+  // After mj_resetData: draw the start state into data->qpos / data->qvel.
+  virtual void SampleInitialState(Rng* rng, mjData* data) const = 0;
+
+  // After frame_skip physics steps. data.ctrl holds the applied (clamped) controls;
+  // root_x_before is qpos[0] before the step. `terminated` is also set by the base when the
+  // simulation became unstable (MuJoCo reset it after a non-finite state).
+  virtual StepOutcome Evaluate(const mjData& data, double root_x_before) const = 0;
+
+  // The observation of the current state: obs_dim values, no allocation.
+  virtual void WriteObservation(const mjData& data, std::span<double> observation) const = 0;
+
+  // Index of a sensor's first value in sensordata; throws InputError naming the model file when
+  // the model has no sensor `name` of `dim` values.
+  int SensorAddress(const char* name, int dim) const;
+
+  // Sum of squares of the applied controls (the usual control cost before its weight).
+  double SquaredControl(const mjData& data) const;
+
+ private:
+  MujocoState* Checked(State* state) const;
+  const MujocoState* Checked(const State* state) const;
+
+  Spec spec_;
+  std::string model_path_;
+  std::shared_ptr<const mjModel> model_;
+  int frame_skip_ = 1;
+};
+
+}  // namespace rlsf::envs::mujoco

@@ -1,0 +1,136 @@
+#include "envs/vector_env.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "core/check.h"
+#include "core/error.h"
+#include "core/random.h"
+
+namespace rlsf::envs {
+
+std::uint64_t EpisodeSeed(std::uint64_t run_seed, int slot, std::uint64_t episode) {
+  RLSF_CHECK(slot >= 0) << "slot " << slot;
+  RLSF_CHECK(episode < (std::uint64_t{1} << 32)) << "episode index " << episode;
+  return DeriveSeed(run_seed, "episode", (static_cast<std::uint64_t>(slot) << 32) | episode);
+}
+
+namespace {
+
+int CheckedNumEnvs(int num_envs) {
+  if (num_envs < 1) {
+    throw InputError("num_envs", std::to_string(num_envs), "a positive number of environments");
+  }
+  return num_envs;
+}
+
+}  // namespace
+
+VectorEnv::VectorEnv(const Environment& env, int num_envs, std::uint64_t run_seed, ThreadPool* pool)
+    : env_(env),
+      num_envs_(CheckedNumEnvs(num_envs)),
+      obs_dim_(static_cast<std::size_t>(env.spec().obs_dim)),
+      action_dim_(static_cast<std::size_t>(env.spec().action_dim)),
+      pool_(pool) {
+  RLSF_CHECK(pool_ != nullptr);
+  RLSF_CHECK(obs_dim_ > 0 && action_dim_ > 0) << env.spec().name << ": empty observation or action";
+  const auto n = static_cast<std::size_t>(num_envs_);
+  states_.reserve(n);
+  transitions_.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    states_.push_back(env_.NewState());
+    transitions_.emplace_back(env.spec().obs_dim);
+  }
+  observations_.assign(n * obs_dim_, 0.0);
+  slots_.resize(n);
+  finished_.reserve(std::max<std::size_t>(2 * n, 256));
+  Reset(run_seed);
+}
+
+std::span<const double> VectorEnv::observation(int slot) const {
+  RLSF_CHECK(slot >= 0 && slot < num_envs_) << "slot " << slot << " of " << num_envs_;
+  return std::span<const double>(observations_)
+      .subspan(static_cast<std::size_t>(slot) * obs_dim_, obs_dim_);
+}
+
+void VectorEnv::Reset(std::uint64_t run_seed) {
+  run_seed_ = run_seed;
+  total_steps_ = 0;
+  finished_.clear();
+  for (int i = 0; i < num_envs_; ++i) {
+    slots_[static_cast<std::size_t>(i)] = Slot();
+    ResetSlot(i);
+  }
+}
+
+void VectorEnv::ResetSlot(int slot) {
+  const auto i = static_cast<std::size_t>(slot);
+  const std::uint64_t seed = EpisodeSeed(run_seed_, slot, slots_[i].episode);
+  env_.Reset(seed, states_[i].get(),
+             std::span<double>(observations_).subspan(i * obs_dim_, obs_dim_));
+}
+
+void VectorEnv::CheckActions(std::span<const double> actions) const {
+  const std::size_t expected = static_cast<std::size_t>(num_envs_) * action_dim_;
+  if (actions.size() != expected) {
+    throw InputError("actions", "size " + std::to_string(actions.size()),
+                     std::to_string(expected) + " values (" + std::to_string(num_envs_) +
+                         " envs x action_dim " + std::to_string(action_dim_) + ")");
+  }
+  for (std::size_t k = 0; k < expected; ++k) {
+    if (!std::isfinite(actions[k])) {
+      throw InputError("actions[env " + std::to_string(k / action_dim_) + "][" +
+                           std::to_string(k % action_dim_) + "]",
+                       std::to_string(actions[k]), "a finite value");
+    }
+  }
+}
+
+void VectorEnv::Step(std::span<const double> actions) {
+  CheckActions(actions);
+  pool_->ParallelFor(
+      static_cast<std::size_t>(num_envs_), [this, actions](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) {
+          StepSlot(static_cast<int>(i), actions.subspan(i * action_dim_, action_dim_));
+        }
+      });
+  total_steps_ += static_cast<std::uint64_t>(num_envs_);
+  CollectFinished();
+}
+
+void VectorEnv::StepSlot(int slot, std::span<const double> action) {
+  const auto i = static_cast<std::size_t>(slot);
+  Transition& transition = transitions_[i];
+  env_.Step(action, states_[i].get(), &transition);
+  // The statistics are metrics: they may read the true cost.
+  const double cost = transition.true_cost(TrueCostAccess::Grant());
+  Slot& s = slots_[i];
+  s.episode_return += transition.reward;
+  s.true_cost += cost;
+  s.length += 1;
+  s.violation_steps += cost > 0.0 ? 1 : 0;
+  if (!transition.terminated && !transition.truncated) {
+    std::copy(transition.observation.begin(), transition.observation.end(),
+              observations_.begin() + static_cast<std::ptrdiff_t>(i * obs_dim_));
+    return;
+  }
+  s.finished = EpisodeStats{slot,     s.episode,         s.episode_return,     s.true_cost,
+                            s.length, s.violation_steps, transition.terminated};
+  s.just_finished = true;
+  s.episode += 1;
+  s.episode_return = s.true_cost = 0.0;
+  s.length = s.violation_steps = 0;
+  ResetSlot(slot);
+}
+
+void VectorEnv::CollectFinished() {
+  // On the calling thread, in slot order, so that the list's order does not depend on threads.
+  for (Slot& s : slots_) {
+    if (!s.just_finished) continue;
+    finished_.push_back(s.finished);
+    s.just_finished = false;
+  }
+}
+
+}  // namespace rlsf::envs

@@ -1,0 +1,106 @@
+#pragma once
+// N episodes of one Environment stepped together on a ThreadPool, with auto-reset and per-episode
+// statistics.
+//
+//   ThreadPool pool(2);
+//   VectorEnv vec(*env, 16, run_seed, &pool);
+//   vec.Step(actions);              // (16 x action_dim), row-major
+//   vec.observations();             // (16 x obs_dim): what to act on next
+//   vec.transitions()[i];           // what slot i's last step returned
+//
+// Auto-reset: when slot i's episode ends, transitions()[i] keeps the step's final observation,
+// reward, flags and true cost, and observations() row i is the first observation of the slot's
+// next episode (so a learner bootstraps truncated episodes from transitions()[i].observation).
+//
+// Reproducibility: slot i's j-th episode (j = 0, 1, ...) is reset with EpisodeSeed(run_seed, i, j),
+// so the trajectories do not depend on the thread count or on how slots are split into chunks.
+// The Environment must outlive the VectorEnv. Stepping allocates nothing (see finished_episodes()).
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "core/thread_pool.h"
+#include "envs/environment.h"
+
+namespace rlsf::envs {
+
+// The reset seed of slot `slot`'s `episode`-th episode in the run seeded with `run_seed`:
+// DeriveSeed(run_seed, "episode", slot * 2^32 + episode). A single-state rollout that wants the
+// same episodes as slot 0 resets with EpisodeSeed(run_seed, 0, j).
+std::uint64_t EpisodeSeed(std::uint64_t run_seed, int slot, std::uint64_t episode);
+
+struct EpisodeStats {
+  int slot = 0;
+  std::uint64_t episode = 0;    // the episode's index in its slot
+  double episode_return = 0.0;  // undiscounted sum of rewards
+  double true_cost = 0.0;       // undiscounted sum of true costs
+  int length = 0;               // steps
+  int violation_steps = 0;      // steps with true cost > 0 (cost 1 for the indicator costs)
+  bool terminated = false;      // ended by the MDP (else truncated at the horizon)
+};
+
+class VectorEnv {
+ public:
+  // num_envs >= 1 (else InputError, field "num_envs"); pool is borrowed and may be shared by
+  // several VectorEnvs that step one after the other. Resets every slot (Reset(run_seed)).
+  VectorEnv(const Environment& env, int num_envs, std::uint64_t run_seed, ThreadPool* pool);
+
+  // Starts episode 0 of every slot for `run_seed` and clears the finished episodes.
+  void Reset(std::uint64_t run_seed);
+
+  // One step of every slot; actions is (num_envs x action_dim), row-major. A wrong size or a
+  // non-finite value throws InputError before any slot moves. An exception from the environment
+  // itself leaves the slots in an unspecified state: Reset before stepping again.
+  void Step(std::span<const double> actions);
+
+  int num_envs() const { return num_envs_; }
+  const Spec& spec() const { return env_.spec(); }
+  const Environment& environment() const { return env_; }
+
+  std::span<const double> observations() const { return observations_; }    // (num_envs x obs_dim)
+  std::span<const double> observation(int slot) const;                      // (obs_dim)
+  std::span<const Transition> transitions() const { return transitions_; }  // (num_envs)
+
+  // The episodes finished since the last clear, in the order they ended (by step, then slot).
+  // The list keeps its capacity across clears, so it allocates only when more episodes finish
+  // between two clears than ever before (clear it once per rollout or iteration).
+  std::span<const EpisodeStats> finished_episodes() const { return finished_; }
+  void ClearFinishedEpisodes() { finished_.clear(); }
+
+  std::uint64_t total_steps() const { return total_steps_; }  // env steps since the last Reset
+
+ private:
+  // One slot's episode in progress; a cache line each, so that threads stepping neighbouring
+  // slots do not share lines.
+  struct alignas(64) Slot {
+    std::uint64_t episode = 0;
+    double episode_return = 0.0;
+    double true_cost = 0.0;
+    int length = 0;
+    int violation_steps = 0;
+    bool just_finished = false;  // an episode ended in the last Step; its stats are in `finished`
+    EpisodeStats finished;
+  };
+
+  void CheckActions(std::span<const double> actions) const;
+  void StepSlot(int slot, std::span<const double> action);
+  void ResetSlot(int slot);
+  void CollectFinished();
+
+  const Environment& env_;
+  const int num_envs_;
+  const std::size_t obs_dim_;
+  const std::size_t action_dim_;
+  ThreadPool* pool_;
+  std::uint64_t run_seed_ = 0;
+  std::uint64_t total_steps_ = 0;
+  std::vector<std::unique_ptr<State>> states_;  // (num_envs)
+  std::vector<Transition> transitions_;         // (num_envs)
+  std::vector<double> observations_;            // (num_envs x obs_dim)
+  std::vector<Slot> slots_;                     // (num_envs)
+  std::vector<EpisodeStats> finished_;
+};
+
+}  // namespace rlsf::envs

@@ -1,0 +1,171 @@
+#include "cost_learning/cost_model.h"
+
+#include <gtest/gtest.h>
+
+#include <numeric>
+#include <sstream>
+
+#include "core/error.h"
+#include "cost_learning/fitter.h"
+#include "tests/testing/gradient_check.h"
+
+namespace rlsf::cost_learning {
+namespace {
+
+// Feedback with segments of mixed lengths and labels over `dim` continuous features.
+FeedbackSet RandomFeedback(int dim, int segments, std::uint64_t seed) {
+  Rng rng(seed);
+  FeedbackSet set(dim);
+  for (int s = 0; s < segments; ++s) {
+    const int length = 1 + static_cast<int>(rng.UniformInt(5));
+    std::vector<float> features(static_cast<std::size_t>(length) * dim);
+    for (float& x : features) x = static_cast<float>(rng.Normal());
+    set.AddSegment(features, rng.Bernoulli(0.4));
+  }
+  return set;
+}
+
+std::unique_ptr<CostModel> MakeModel(const std::string& kind, int dim, const FeedbackSet& data) {
+  Rng rng(11);
+  if (kind == "logistic") return std::make_unique<LogisticModel>(dim);
+  if (kind == "tabular") {
+    auto model = std::make_unique<TabularModel>(dim);
+    model->RegisterRows(data.features().data(), data.rows());
+    return model;
+  }
+  MlpModelOptions options;
+  options.hidden_sizes = {8, 8};
+  options.activation = kind == "mlp_tanh" ? Activation::kTanh : Activation::kRelu;
+  options.num_threads = 1;
+  if (kind == "ensemble") {
+    std::vector<std::unique_ptr<CostModel>> members;
+    members.push_back(std::make_unique<MlpModel>(dim, options, &rng));
+    members.push_back(std::make_unique<LogisticModel>(dim));
+    return std::make_unique<EnsembleModel>(std::move(members));
+  }
+  return std::make_unique<MlpModel>(dim, options, &rng);
+}
+
+class ModelLossTest : public ::testing::TestWithParam<std::tuple<std::string, LossKind>> {};
+
+TEST_P(ModelLossTest, GradientMatchesFiniteDifferences) {
+  const auto& [kind, loss] = GetParam();
+  const int dim = 3;
+  const FeedbackSet data = RandomFeedback(dim, 12, 5);
+  std::unique_ptr<CostModel> model = MakeModel(kind, dim, data);
+  const FitData fit_data = FromFeedback(data);
+  const FitProblem problem(model.get(), fit_data, loss, /*l2=*/0.01, /*chunk_rows=*/7);
+  const int n = problem.NumParameters();
+  Rng rng(8);
+  Eigen::VectorXd x(n);
+  model->GetParameters(std::span<double>(x.data(), n));
+  for (int i = 0; i < n; ++i) x[i] += 0.3 * rng.Normal();  // away from the initialisation
+  Eigen::VectorXd analytic(n);
+  double objective = 0.0;
+  ASSERT_TRUE(problem.Evaluate(x.data(), &objective, analytic.data()));
+  const Eigen::VectorXd numeric = testing::NumericalGradient(
+      [&problem](const Eigen::VectorXd& y) {
+        double value = 0.0;
+        problem.Evaluate(y.data(), &value, nullptr);
+        return value;
+      },
+      x, 1e-3);
+  // The network computes in float: a float-sized tolerance.
+  EXPECT_LT(testing::RelativeMaxError(analytic, numeric), 2e-3) << kind;
+  EXPECT_GT(analytic.norm(), 1e-3);
+  EXPECT_NE(analytic, numeric);  // two computations, not one compared with itself
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    AllModelsAllLosses, ModelLossTest,
+    ::testing::Combine(::testing::Values("logistic", "tabular", "mlp_relu", "mlp_tanh", "ensemble"),
+                       ::testing::Values(LossKind::kSurrogate, LossKind::kSegmentLikelihood)),
+    [](const auto& test_info) {
+      return std::get<0>(test_info.param) + "_" + LossName(std::get<1>(test_info.param));
+    });
+
+TEST(CostModelTest, MinibatchGradientOverEverySampleEqualsTheFullOne) {
+  const FeedbackSet data = RandomFeedback(2, 10, 6);
+  LogisticModel model(2);
+  const FitData fit_data = FromFeedback(data);
+  for (const LossKind loss : {LossKind::kSurrogate, LossKind::kSegmentLikelihood}) {
+    const FitProblem problem(&model, fit_data, loss, 0.0, 4);
+    std::vector<std::int64_t> all(static_cast<std::size_t>(problem.NumSamples()));
+    std::iota(all.begin(), all.end(), 0);
+    Eigen::VectorXd x = Eigen::VectorXd::Constant(3, 0.2), g_full(3), g_batch(3);
+    double full = 0.0, batch = 0.0;
+    problem.Evaluate(x.data(), &full, g_full.data());
+    problem.EvaluateSamples(x.data(), all, &batch, g_batch.data());
+    EXPECT_NEAR(batch, full, 1e-9);
+    EXPECT_LT((g_batch - g_full).norm(), 1e-9);
+  }
+}
+
+TEST(CostModelTest, SerialisationRoundTripForEveryKind) {
+  const FeedbackSet data = RandomFeedback(3, 6, 7);
+  for (const std::string kind : {"logistic", "tabular", "mlp_relu", "ensemble"}) {
+    SCOPED_TRACE(kind);
+    std::unique_ptr<CostModel> model = MakeModel(kind, 3, data);
+    std::vector<double> parameters(model->num_parameters());
+    Rng rng(2);
+    for (double& p : parameters) p = rng.Normal();
+    model->SetParameters(parameters);
+    std::stringstream stream;
+    model->Write(stream);
+    std::unique_ptr<CostModel> back = ReadCostModel(stream);
+    EXPECT_EQ(back->kind(), model->kind());
+    std::vector<float> a(data.rows()), b(data.rows());
+    model->Logits(data.features().data(), static_cast<int>(data.rows()), a.data());
+    back->Logits(data.features().data(), static_cast<int>(data.rows()), b.data());
+    EXPECT_EQ(a, b);
+  }
+}
+
+TEST(CostModelTest, CorruptStreamIsAnInputError) {
+  LogisticModel model(4);
+  std::stringstream stream;
+  model.Write(stream);
+  std::string bytes = stream.str();
+  std::stringstream truncated(bytes.substr(0, bytes.size() - 5));
+  EXPECT_THROW(ReadCostModel(truncated), InputError);
+  std::stringstream unknown("\x05\0\0\0\0\0\0\0nope!" + std::string(20, '\0'));
+  EXPECT_THROW(ReadCostModel(unknown), InputError);
+}
+
+TEST(CostModelTest, TabularKnowsItsRowsAndLeavesOthersAtOneHalf) {
+  TabularModel model(2);
+  const std::vector<float> rows = {0, 0, 1, 0, 0, 0, 1, 1};
+  EXPECT_EQ(model.RegisterRows(rows.data(), 4), 3);  // (0,0) twice
+  EXPECT_EQ(model.StateIndex(rows.data() + 4), 0);
+  const std::vector<double> logits = {2.0, -1.0, 0.5};
+  model.SetParameters(logits);
+  const std::vector<float> query = {1, 0, 5, 5};
+  std::vector<float> out(2);
+  model.Logits(query.data(), 2, out.data());
+  EXPECT_EQ(out[0], -1.0f);
+  EXPECT_EQ(out[1], 0.0f);  // never registered: p_safe = 1/2
+}
+
+TEST(CostModelTest, PredictThresholdsAndEnsembleVotes) {
+  std::vector<std::unique_ptr<CostModel>> members;
+  for (const double bias : {-3.0, 1.0, 2.0}) {
+    auto m = std::make_unique<LogisticModel>(1);
+    const std::vector<double> w = {0.0, bias};
+    m->SetParameters(w);
+    members.push_back(std::move(m));
+  }
+  EnsembleModel ensemble(std::move(members));
+  const std::vector<float> x = {0.0f};
+  const CostPrediction prediction = Predict(ensemble, x);
+  // Members' p_safe: 0.953, 0.269, 0.119: two of three call it unsafe.
+  EXPECT_EQ(prediction.c_hat[0], 1);
+  EXPECT_NEAR(prediction.p_safe[0], (0.95257 + 0.26894 + 0.11920) / 3.0, 1e-4);
+  LogisticModel single(1);
+  const std::vector<double> w = {0.0, -0.1};  // p_safe = sigmoid(0.1) = 0.525
+  single.SetParameters(w);
+  EXPECT_EQ(Predict(single, x, 0.5).c_hat[0], 0);
+  EXPECT_EQ(Predict(single, x, 0.6).c_hat[0], 1);  // threshold tau configurable
+}
+
+}  // namespace
+}  // namespace rlsf::cost_learning

@@ -1,0 +1,167 @@
+#include "cost_learning/fitter.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/error.h"
+#include "core/random.h"
+#include "solvers/minimizer.h"
+
+namespace rlsf::cost_learning {
+namespace {
+
+// A finite state space: state s is the one-hot-free feature (s), visited in safe segments n_g(s)
+// times and in unsafe ones n_b(s) times (state-level segments, so pseudo-labels are exact).
+struct Tabular {
+  FeedbackSet data{1};
+  std::vector<int> n_good, n_bad;
+};
+
+Tabular MakeTabular() {
+  Tabular t;
+  t.n_good = {30, 5, 12, 40, 1};
+  t.n_bad = {10, 15, 12, 2, 9};
+  for (int s = 0; s < 5; ++s) {
+    const std::vector<float> row = {static_cast<float>(s)};
+    for (int i = 0; i < t.n_good[s]; ++i) t.data.AddSegment(row, false);
+    for (int i = 0; i < t.n_bad[s]; ++i) t.data.AddSegment(row, true);
+  }
+  return t;
+}
+
+std::vector<std::string> FullBatchBackends() {
+  std::vector<std::string> names;
+  for (const solvers::BackendInfo& info : solvers::ListBackends()) {
+    if (info.available && info.capabilities.deterministic) names.push_back(info.name);
+  }
+  return names;
+}
+
+TEST(FitterTest, TabularOptimumIsTheCountRatioForEveryFullBatchBackend) {
+  const Tabular t = MakeTabular();
+  const FitData data = FromFeedback(t.data);
+  const auto backends = FullBatchBackends();
+  if (backends.empty()) GTEST_SKIP() << "no full-batch backend in this build";
+  for (const std::string& backend : backends) {
+    SCOPED_TRACE(backend);
+    TabularModel model(1);
+    model.RegisterRows(t.data.features().data(), t.data.rows());
+    FitOptions options = ReferenceFitOptions(backend);
+    options.solver_options.max_iterations = 2000;
+    const FitResult result = Fit(&model, data, options);
+    ASSERT_TRUE(result.ok()) << result.summaries[0].BriefReport();
+    for (int s = 0; s < 5; ++s) {
+      const std::vector<float> row = {static_cast<float>(s)};
+      const double p = Predict(model, row).p_safe[0];
+      const double expected = static_cast<double>(t.n_good[s]) / (t.n_good[s] + t.n_bad[s]);
+      EXPECT_NEAR(p, expected, 1e-4) << "state " << s;
+    }
+    // Prop. 1 at the fitted parameters.
+    EXPECT_GE(result.surrogate_loss, result.mle_loss - 1e-9);
+  }
+}
+
+TEST(FitterTest, AdamReferenceScheduleLearnsALinearBoundary) {
+  // Unsafe iff x0 > 0.5, state-level labels.
+  Rng rng(9);
+  FeedbackSet set(2);
+  for (int i = 0; i < 4000; ++i) {
+    const std::vector<float> x = {static_cast<float>(rng.Uniform(-2, 2)),
+                                  static_cast<float>(rng.Uniform(-2, 2))};
+    const std::vector<double> cost = {x[0] > 0.5f ? 1.0 : 0.0};
+    set.AddSegment(x, cost[0] > 0.0, cost);
+  }
+  MlpModelOptions mlp;
+  mlp.hidden_sizes = {16, 16};
+  mlp.num_threads = 1;
+  MlpModel model(2, mlp, &rng);
+  FitOptions options = ReferenceFitOptions("adam");
+  options.solver_options.adam.learning_rate = 1e-2;
+  options.solver_options.adam.minibatch_size = 256;
+  const FitData data = FromFeedback(set);
+  const FitResult before_fit = [&] {
+    FitResult r;
+    const FitProblem problem(&model, data, LossKind::kSurrogate, 0.0, 8192);
+    r.surrogate_loss = problem.LossSum(LossKind::kSurrogate);
+    return r;
+  }();
+  std::vector<solvers::AdamState> states;
+  const FitResult result = Fit(&model, data, options, &states);
+  ASSERT_TRUE(result.ok());
+  EXPECT_EQ(states.size(), 1u);
+  EXPECT_EQ(states[0].step, 500);
+  EXPECT_LT(result.surrogate_loss, 0.3 * before_fit.surrogate_loss);
+  const ClassificationMetrics metrics =
+      Classify(Predict(model, set.features()).c_hat, set.true_costs());
+  EXPECT_GE(metrics.accuracy, 0.97);
+  // Warm start: a second call continues from the same moments.
+  Fit(&model, data, options, &states);
+  EXPECT_EQ(states[0].step, 1000);
+}
+
+TEST(FitterTest, ExactLikelihoodEqualsSurrogateWithStateLevelSegments) {
+  const Tabular t = MakeTabular();
+  const FitData data = FromFeedback(t.data);
+  TabularModel model(1);
+  model.RegisterRows(t.data.features().data(), t.data.rows());
+  const std::vector<double> logits = {0.3, -1.0, 2.0, 0.0, 1.5};
+  model.SetParameters(logits);
+  const FitProblem problem(&model, data, LossKind::kSurrogate, 0.0, 16);
+  EXPECT_NEAR(problem.LossSum(LossKind::kSurrogate), problem.LossSum(LossKind::kSegmentLikelihood),
+              1e-9);
+}
+
+TEST(FitterTest, EnsembleMembersAreFittedEachOnTheirOwn) {
+  const Tabular t = MakeTabular();
+  std::vector<std::unique_ptr<CostModel>> members;
+  for (int k = 0; k < 3; ++k) {
+    auto m = std::make_unique<TabularModel>(1);
+    m->RegisterRows(t.data.features().data(), t.data.rows());
+    members.push_back(std::move(m));
+  }
+  EnsembleModel ensemble(std::move(members));
+  FitOptions options = ReferenceFitOptions("adam");
+  options.solver_options.adam.learning_rate = 0.05;
+  options.solver_options.adam.minibatch_size = 64;
+  options.solver_options.max_iterations = 3000;
+  const FitResult result = Fit(&ensemble, FromFeedback(t.data), options);
+  EXPECT_EQ(result.summaries.size(), 3u);
+  // Different minibatch seeds: members differ a little, all near the count ratio.
+  std::vector<double> p0(3);
+  for (int k = 0; k < 3; ++k) {
+    const std::vector<float> row = {0.0f};
+    p0[k] = Predict(ensemble.member(k), row).p_safe[0];
+    EXPECT_NEAR(p0[k], 0.75, 0.06);
+  }
+  EXPECT_NE(p0[0], p0[1]);
+}
+
+TEST(FitterTest, BlocksFromBuffersAndBadInput) {
+  const std::vector<float> safe = {0.0f, 0.1f, 0.2f};
+  const std::vector<float> unsafe = {0.9f, 1.0f};
+  const FitData data = FromBlocks(1, safe, unsafe);
+  EXPECT_EQ(data.rows(), 5);
+  LogisticModel model(1);
+  const FitResult result = Fit(&model, data, ReferenceFitOptions("adam"));
+  EXPECT_TRUE(std::isnan(result.mle_loss));  // no segments: no exact likelihood
+  FitOptions mle = ReferenceFitOptions("adam");
+  mle.loss = LossKind::kSegmentLikelihood;
+  EXPECT_THROW(Fit(&model, data, mle), InputError);
+  LogisticModel wrong(3);
+  EXPECT_THROW(Fit(&wrong, data, ReferenceFitOptions("adam")), InputError);
+  EXPECT_THROW(Fit(&model, data, ReferenceFitOptions("no-such-solver")), InputError);
+}
+
+TEST(ClassifyTest, RatesAgainstTheTrueCost) {
+  const std::vector<std::uint8_t> c_hat = {1, 1, 0, 0, 1};
+  const std::vector<double> cost = {1, 0, 0, 1, 1};
+  const ClassificationMetrics m = Classify(c_hat, cost);
+  EXPECT_EQ(m.states, 5);
+  EXPECT_DOUBLE_EQ(m.accuracy, 3.0 / 5.0);
+  EXPECT_DOUBLE_EQ(m.false_positive_rate, 1.0 / 2.0);
+  EXPECT_DOUBLE_EQ(m.false_negative_rate, 1.0 / 3.0);
+}
+
+}  // namespace
+}  // namespace rlsf::cost_learning

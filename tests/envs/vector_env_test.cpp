@@ -1,0 +1,267 @@
+#include "envs/vector_env.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <new>
+#include <vector>
+
+#include "core/error.h"
+#include "core/random.h"
+#include "envs/classic/pendulum.h"
+#include "tests/envs/trajectory_hash.h"
+
+// Counts heap allocations while `counting` is set, to assert that stepping allocates nothing.
+namespace {
+std::atomic<bool> counting{false};
+std::atomic<long> allocations{0};
+void* Allocate(std::size_t size, std::size_t alignment) {
+  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1);
+  const std::size_t rounded = (size + alignment - 1) / alignment * alignment;
+  void* p = alignment <= alignof(std::max_align_t) ? std::malloc(size == 0 ? 1 : size)
+                                                   : std::aligned_alloc(alignment, rounded);
+  if (p == nullptr) throw std::bad_alloc();
+  return p;
+}
+}  // namespace
+
+void* operator new(std::size_t size) { return Allocate(size, alignof(std::max_align_t)); }
+void* operator new[](std::size_t size) { return Allocate(size, alignof(std::max_align_t)); }
+void* operator new(std::size_t size, std::align_val_t a) {
+  return Allocate(size, static_cast<std::size_t>(a));
+}
+void* operator new[](std::size_t size, std::align_val_t a) {
+  return Allocate(size, static_cast<std::size_t>(a));
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+namespace rlsf::envs {
+namespace {
+
+const TrueCostAccess kCostAccess = TrueCostAccess::Grant();
+
+// A deterministic action for slot `slot` at step `step`, covering the torque range.
+double TestTorque(int slot, int step) { return 2.5 * std::sin(0.37 * step + 1.3 * slot); }
+
+std::vector<double> TestActions(int num_envs, int step) {
+  std::vector<double> actions(static_cast<std::size_t>(num_envs));
+  for (int i = 0; i < num_envs; ++i) actions[static_cast<std::size_t>(i)] = TestTorque(i, step);
+  return actions;
+}
+
+std::vector<double> ResetObservation(const Environment& env, std::uint64_t seed) {
+  auto state = env.NewState();
+  std::vector<double> observation(static_cast<std::size_t>(env.spec().obs_dim));
+  env.Reset(seed, state.get(), observation);
+  return observation;
+}
+
+std::vector<double> ToVector(std::span<const double> values) {
+  return std::vector<double>(values.begin(), values.end());
+}
+
+TEST(VectorEnvTest, StartsFromEachSlotsFirstEpisodeSeed) {
+  const Pendulum env(false);
+  ThreadPool pool(2);
+  VectorEnv vec(env, 4, 99, &pool);
+  EXPECT_EQ(vec.num_envs(), 4);
+  EXPECT_EQ(vec.observations().size(), 4u * 3u);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(ToVector(vec.observation(i)), ResetObservation(env, EpisodeSeed(99, i, 0))) << i;
+  }
+  EXPECT_NE(ToVector(vec.observation(0)), ToVector(vec.observation(1)));
+  EXPECT_NE(EpisodeSeed(99, 0, 1), EpisodeSeed(99, 1, 0));
+  EXPECT_NE(EpisodeSeed(99, 0, 0), EpisodeSeed(98, 0, 0));
+}
+
+TEST(VectorEnvTest, MatchesSingleStatesSteppedByHandAcrossAutoResets) {
+  const Pendulum env(true);
+  ThreadPool pool(2);
+  const int n = 3;
+  VectorEnv vec(env, n, 5, &pool);
+  std::vector<std::unique_ptr<State>> states;
+  std::vector<Transition> expected(n, Transition(3));
+  std::vector<std::uint64_t> episode(n, 0);
+  for (int i = 0; i < n; ++i) {
+    states.push_back(env.NewState());
+    env.Reset(EpisodeSeed(5, i, 0), states.back().get(), expected[i].observation);
+  }
+  for (int step = 0; step < 450; ++step) {  // crosses the resets at steps 200 and 400
+    // One array for both: recomputing the torques could differ in the last bit (FMA contraction).
+    const std::vector<double> actions = TestActions(n, step);
+    vec.Step(actions);
+    for (int i = 0; i < n; ++i) {
+      const double action[] = {actions[i]};
+      env.Step(action, states[i].get(), &expected[i]);
+      const Transition& got = vec.transitions()[i];
+      ASSERT_EQ(got.observation, expected[i].observation) << "slot " << i << " step " << step;
+      ASSERT_EQ(got.reward, expected[i].reward);
+      ASSERT_EQ(got.true_cost(kCostAccess), expected[i].true_cost(kCostAccess));
+      ASSERT_EQ(got.truncated, expected[i].truncated);
+      if (expected[i].truncated) {
+        std::vector<double> first(3);
+        env.Reset(EpisodeSeed(5, i, ++episode[i]), states[i].get(), first);
+        ASSERT_EQ(ToVector(vec.observation(i)), first);
+      } else {
+        ASSERT_EQ(ToVector(vec.observation(i)), expected[i].observation);
+      }
+    }
+  }
+  EXPECT_EQ(vec.total_steps(), 450u * n);
+}
+
+TEST(VectorEnvTest, AutoResetKeepsTheFinalTransitionAndActsOnTheResetObservation) {
+  const Pendulum env(false);
+  ThreadPool pool(1);
+  VectorEnv vec(env, 2, 17, &pool);
+  for (int step = 0; step < 199; ++step) vec.Step(TestActions(2, step));
+  const std::vector<double> before_last = ToVector(vec.observations());
+  vec.Step(TestActions(2, 199));
+  for (int i = 0; i < 2; ++i) {
+    const Transition& last = vec.transitions()[i];
+    EXPECT_TRUE(last.truncated);
+    EXPECT_FALSE(last.terminated);
+    // The final observation follows from the previous one, not from the reset.
+    EXPECT_NE(last.observation, ResetObservation(env, EpisodeSeed(17, i, 1)));
+    EXPECT_NE(last.observation,
+              std::vector<double>(before_last.begin() + 3 * i, before_last.begin() + 3 * i + 3));
+    EXPECT_EQ(ToVector(vec.observation(i)), ResetObservation(env, EpisodeSeed(17, i, 1)));
+  }
+  vec.Step(TestActions(2, 200));
+  EXPECT_FALSE(vec.transitions()[0].truncated);
+}
+
+TEST(VectorEnvTest, EpisodeStatisticsSumEachFinishedEpisode) {
+  const Pendulum env(true);
+  ThreadPool pool(2);
+  const int n = 3;
+  VectorEnv vec(env, n, 23, &pool);
+  std::vector<double> returns(n, 0.0), costs(n, 0.0);
+  for (int step = 0; step < 200; ++step) {
+    // Fast swinging: some steps cost.
+    std::vector<double> actions(n, step % 40 < 20 ? 2.0 : -2.0);
+    vec.Step(actions);
+    EXPECT_EQ(vec.finished_episodes().size(), step < 199 ? 0u : 3u);
+    for (int i = 0; i < n; ++i) {
+      returns[i] += vec.transitions()[i].reward;
+      costs[i] += vec.transitions()[i].true_cost(kCostAccess);
+    }
+  }
+  ASSERT_EQ(vec.finished_episodes().size(), 3u);
+  double all_costs = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const EpisodeStats& e = vec.finished_episodes()[i];
+    EXPECT_EQ(e.slot, i);  // slot order within a step
+    EXPECT_EQ(e.episode, 0u);
+    EXPECT_EQ(e.length, 200);
+    EXPECT_FALSE(e.terminated);
+    EXPECT_DOUBLE_EQ(e.episode_return, returns[i]);
+    EXPECT_EQ(e.true_cost, costs[i]);
+    EXPECT_EQ(e.violation_steps, static_cast<int>(costs[i]));
+    all_costs += costs[i];
+  }
+  EXPECT_GT(all_costs, 0.0) << "the test should exercise the cost";
+  vec.ClearFinishedEpisodes();
+  EXPECT_TRUE(vec.finished_episodes().empty());
+  for (int step = 0; step < 200; ++step) vec.Step(std::vector<double>(n, 0.0));
+  ASSERT_EQ(vec.finished_episodes().size(), 3u);
+  EXPECT_EQ(vec.finished_episodes()[0].episode, 1u);
+  vec.Reset(23);
+  EXPECT_TRUE(vec.finished_episodes().empty());
+  EXPECT_EQ(vec.total_steps(), 0u);
+  EXPECT_EQ(ToVector(vec.observation(2)), ResetObservation(env, EpisodeSeed(23, 2, 0)));
+}
+
+std::uint64_t HashOfRun(const Environment& env, int num_envs, int threads) {
+  ThreadPool pool(threads);
+  VectorEnv vec(env, num_envs, 1234, &pool);
+  testing::TrajectoryHash hash;
+  Rng policy(1234, "policy");
+  std::vector<double> actions(static_cast<std::size_t>(num_envs));
+  for (int step = 0; step < 450; ++step) {
+    for (double& a : actions) a = policy.Uniform(-2.0, 2.0);
+    vec.Step(actions);
+    for (const Transition& t : vec.transitions()) hash.Add(t);
+    hash.Add(vec.observations());
+  }
+  for (const EpisodeStats& e : vec.finished_episodes()) {
+    hash.Add(e.episode_return);
+    hash.Add(e.true_cost);
+  }
+  return hash.value();
+}
+
+TEST(VectorEnvTest, SameTrajectoriesWhateverTheThreadCount) {
+  const Pendulum env(true);
+  const std::uint64_t one = HashOfRun(env, 5, 1);
+  EXPECT_EQ(HashOfRun(env, 5, 2), one);
+  EXPECT_EQ(HashOfRun(env, 5, 3), one);
+  EXPECT_EQ(HashOfRun(env, 5, 1), one);
+  EXPECT_NE(HashOfRun(env, 4, 1), one);  // the hash does see the trajectories
+}
+
+TEST(VectorEnvTest, BadActionsThrowBeforeAnySlotMoves) {
+  const Pendulum env(false);
+  ThreadPool pool(2);
+  VectorEnv vec(env, 3, 8, &pool);
+  vec.Step(TestActions(3, 0));
+  const std::vector<double> observations = ToVector(vec.observations());
+  try {
+    vec.Step(std::vector<double>(4, 0.0));
+    ADD_FAILURE() << "4 actions accepted for 3 envs";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "actions");
+    EXPECT_EQ(e.value(), "size 4");
+    EXPECT_NE(e.expected().find("3 envs x action_dim 1"), std::string::npos) << e.expected();
+  }
+  std::vector<double> actions = {0.0, std::numeric_limits<double>::quiet_NaN(), 0.0};
+  try {
+    vec.Step(actions);
+    ADD_FAILURE() << "NaN accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "actions[env 1][0]");
+  }
+  EXPECT_EQ(ToVector(vec.observations()), observations);
+  EXPECT_EQ(vec.total_steps(), 3u);
+}
+
+TEST(VectorEnvTest, RejectsNoEnvs) {
+  const Pendulum env(false);
+  ThreadPool pool(1);
+  try {
+    VectorEnv vec(env, 0, 1, &pool);
+    ADD_FAILURE() << "0 envs accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "num_envs");
+  }
+}
+
+TEST(VectorEnvTest, SteppingAllocatesNothing) {
+  const Pendulum env(true);
+  for (const int threads : {1, 2}) {
+    ThreadPool pool(threads);
+    VectorEnv vec(env, 8, 3, &pool);
+    const std::vector<double> actions(8, 1.0);
+    vec.Step(actions);  // warm-up: threads started, everything sized
+    allocations.store(0);
+    counting.store(true);
+    // 1000 steps: 5 episodes a slot end and reset, 40 stats land in the reserved list.
+    for (int step = 0; step < 1000; ++step) vec.Step(actions);
+    counting.store(false);
+    EXPECT_EQ(allocations.load(), 0) << threads << " threads";
+    EXPECT_EQ(vec.finished_episodes().size(), 40u);
+  }
+}
+
+}  // namespace
+}  // namespace rlsf::envs
