@@ -76,6 +76,36 @@ std::string Summary::BriefReport() const {
 
 namespace {
 
+// Forwards every call to the problem and remembers the best finite full objective evaluated.
+class BestPointTracker : public Problem {
+ public:
+  explicit BestPointTracker(const Problem& inner) : inner_(inner) {}
+  std::string Name() const override { return inner_.Name(); }
+  int NumParameters() const override { return inner_.NumParameters(); }
+  bool Evaluate(const double* x, double* objective, double* gradient) const override {
+    const bool ok = inner_.Evaluate(x, objective, gradient);
+    if (ok && std::isfinite(*objective) && (best_x_.size() == 0 || *objective < best_)) {
+      best_ = *objective;
+      best_x_ = Eigen::Map<const Eigen::VectorXd>(x, inner_.NumParameters());
+    }
+    return ok;
+  }
+  bool HasBounds() const override { return inner_.HasBounds(); }
+  void Bounds(double* lower, double* upper) const override { inner_.Bounds(lower, upper); }
+  std::int64_t NumSamples() const override { return inner_.NumSamples(); }
+  bool EvaluateSamples(const double* x, std::span<const std::int64_t> samples, double* objective,
+                       double* gradient) const override {
+    return inner_.EvaluateSamples(x, samples, objective, gradient);
+  }
+  double best() const { return best_; }
+  const Eigen::VectorXd& best_x() const { return best_x_; }
+
+ private:
+  const Problem& inner_;
+  mutable double best_ = 0.0;
+  mutable Eigen::VectorXd best_x_;
+};
+
 std::string Missing(const Capabilities& has, const Problem& problem) {
   if (problem.NumEqualityConstraints() > 0 && !has.equality_constraints) {
     return fmt::format("equality constraints ({} of them)", problem.NumEqualityConstraints());
@@ -129,7 +159,20 @@ void Minimizer::Minimize(const Options& options, const Problem& problem, Eigen::
     return;
   }
 
-  DoMinimize(options, problem, x, summary);
+  if (options.return_best_point && !problem.IsConstrained()) {
+    const BestPointTracker tracker(problem);
+    DoMinimize(options, tracker, x, summary);
+    const PointAnalysis last = AnalyzePoint(problem, *x);
+    if (tracker.best_x().size() == x->size() &&
+        (!last.evaluated || tracker.best() < last.objective)) {
+      summary->message += fmt::format(
+          "; returned the best point evaluated (f = {:.10g}; the backend ended at f = {:.10g})",
+          tracker.best(), last.evaluated ? last.objective : std::nan(""));
+      *x = tracker.best_x();
+    }
+  } else {
+    DoMinimize(options, problem, x, summary);
+  }
 
   const PointAnalysis end = AnalyzePoint(problem, *x);
   summary->final_objective = end.evaluated ? end.objective : std::nan("");

@@ -72,6 +72,10 @@ struct Options {
   double time_limit_seconds = 0.0;     // 0: no limit
   int verbosity = 0;                   // 0 silent, 1 a line per iteration where the backend can
   IterationCallback callback;          // called once an iteration (NLopt: once an evaluation)
+  // Problems without constraints: if the backend ends at a point worse than the best one it
+  // evaluated (a quasi-Newton step gone astray on a nonconvex problem), return the best one and
+  // say so in the message. Minibatch evaluations are estimates and are not tracked.
+  bool return_best_point = true;
 
   struct Adam {
     double learning_rate = 1e-3;

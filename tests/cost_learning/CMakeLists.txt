@@ -8,3 +8,11 @@ rlsf_add_test(cost_learning_evaluators_test SOURCES evaluators_test.cpp DEPS rls
 rlsf_add_test(cost_learning_buffers_test SOURCES buffers_test.cpp DEPS rlsf_cost_learning)
 rlsf_add_test(cost_learning_novelty_test SOURCES novelty_test.cpp DEPS rlsf_cost_learning)
 rlsf_add_test(cost_learning_selectors_test SOURCES selectors_test.cpp DEPS rlsf_cost_learning)
+
+# The command line, end to end (needs python3 for the JSON checks; installed with the notebooks'
+# packages).
+if(TARGET rlsf)
+  add_test(NAME cost_learning_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh
+                                          $<TARGET_FILE:rlsf>)
+  set_tests_properties(cost_learning_cli PROPERTIES TIMEOUT 600)
+endif()

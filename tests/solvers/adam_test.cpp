@@ -151,3 +151,37 @@ TEST(AdamTest, ShuffledEpochsVisitEverySampleOncePerEpoch) {
 
 }  // namespace
 }  // namespace rlsf::solvers
+
+namespace rlsf::solvers {
+namespace {
+
+TEST(ReturnBestPointTest, AWanderingSolveReturnsTheBestPointItEvaluated) {
+  // Adam with a learning rate far too large: its first step jumps from near the minimum of a
+  // quadratic to far beyond it, and its last point is worse than the start.
+  const ExampleProblem example = StochasticLeastSquares(50, 2, 3);
+  Options options;
+  options.max_iterations = 7;
+  options.adam.learning_rate = 5.0;
+  double best_seen = std::numeric_limits<double>::infinity();
+  options.callback = [&best_seen](const IterationInfo& info) {
+    best_seen = std::min(best_seen, info.objective);
+    return CallbackResult::kContinue;
+  };
+  Eigen::VectorXd x = example.solution;
+  x[0] += 0.1;
+  const Eigen::VectorXd start = x;
+  Summary summary;
+  CreateMinimizer("adam")->Minimize(options, *example.problem, &x, &summary);
+  EXPECT_NE(summary.message.find("returned the best point evaluated"), std::string::npos)
+      << summary.message;
+  EXPECT_LE(summary.final_objective, best_seen);
+
+  options.return_best_point = false;
+  Eigen::VectorXd last = start;
+  CreateMinimizer("adam")->Minimize(options, *example.problem, &last, &summary);
+  EXPECT_GT(summary.final_objective, best_seen);
+  EXPECT_EQ(summary.message.find("returned the best point"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace rlsf::solvers
