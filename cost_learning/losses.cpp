@@ -60,7 +60,7 @@ double SegmentLikelihoodLoss(std::span<const float> logits, bool unsafe, std::sp
   // One state: -log(1 - p) exactly, by the same formula as the surrogate, so that the two losses
   // agree to the last bit where Prop. 1 says they are equal.
   if (logits.size() == 1) return SurrogateLoss(logits, true, dlogits);
-  double s = 0.0;                                             // S = -log prod p_safe
+  double s = 0.0;  // S = -log prod p_safe
   for (const float f : logits) s += Softplus(f);
   const double loss = -Log1mExp(-s);
   if (!dlogits.empty()) {
