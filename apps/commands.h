@@ -13,5 +13,8 @@ using Action = std::function<int()>;
 void AddSolversCommands(CLI::App& app, Action& action);
 void AddEnvsCommands(CLI::App& app, Action& action);
 void AddCostCommands(CLI::App& app, Action& action);
+void AddRenderCommands(CLI::App& app, Action& action);
+void AddTrainCommands(CLI::App& app, Action& action);
+void AddTheoryCommands(CLI::App& app, Action& action);
 
 }  // namespace rlsf::apps

@@ -12,6 +12,9 @@ int main(int argc, char** argv) {
   rlsf::apps::AddSolversCommands(app, action);
   rlsf::apps::AddEnvsCommands(app, action);
   rlsf::apps::AddCostCommands(app, action);
+  rlsf::apps::AddRenderCommands(app, action);
+  rlsf::apps::AddTrainCommands(app, action);
+  rlsf::apps::AddTheoryCommands(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -396,11 +396,8 @@ int Mlp::RowsPerBlock() const {
   return static_cast<int>(std::clamp<std::ptrdiff_t>(kBlockFloats / widest, 16, 4096));
 }
 
-void Mlp::PrepareWorkspace(int batch, MlpWorkspace* workspace) const {
-  const int threads = std::clamp(batch / kMinRowsPerThread, 1, workspace->num_threads_);
-  const int chunks = threads == 1 ? 1
-                                  : threads * std::clamp(batch / (threads * kMinRowsPerChunk), 1,
-                                                         kChunksPerThread);
+void Mlp::ReserveChunks(int threads, int chunks, std::size_t rows_per_chunk,
+                        MlpWorkspace* workspace) const {
   if (threads > 1 && workspace->pool_ == nullptr) {
     workspace->pool_ = std::make_unique<ThreadPool>(workspace->num_threads_);
   }
@@ -413,18 +410,45 @@ void Mlp::PrepareWorkspace(int batch, MlpWorkspace* workspace) const {
     activation_rows += PaddedRows(layer_sizes_[l]);
     widest_hidden = std::max(widest_hidden, PaddedRows(layer_sizes_[l]));
   }
+  const std::size_t block_rows = std::min<std::size_t>(rows_per_chunk, RowsPerBlock());
   for (int c = 0; c < chunks; ++c) {
-    const RowRange rows = ChunkRows(batch, chunks, c);
-    const std::size_t columns = static_cast<std::size_t>(rows.end - rows.begin);
     internal::MlpThreadBuffers& buffers = *workspace->buffers_[c];
-    buffers.activations.Reserve(std::max<std::size_t>(1, activation_rows * columns));
-    const std::size_t block_columns = std::min<std::size_t>(columns, RowsPerBlock());
-    buffers.gradients.Reserve(std::max<std::size_t>(1, 2 * widest_hidden * block_columns));
+    buffers.activations.Reserve(std::max<std::size_t>(1, activation_rows * rows_per_chunk));
+    buffers.gradients.Reserve(std::max<std::size_t>(1, 2 * widest_hidden * block_rows));
   }
+}
+
+void Mlp::PrepareWorkspace(int batch, MlpWorkspace* workspace) const {
+  const int threads = std::clamp(batch / kMinRowsPerThread, 1, workspace->num_threads_);
+  const int chunks = threads == 1 ? 1
+                                  : threads * std::clamp(batch / (threads * kMinRowsPerChunk), 1,
+                                                         kChunksPerThread);
+  ReserveChunks(threads, chunks, static_cast<std::size_t>((batch + chunks - 1) / chunks),
+                workspace);
   workspace->forward_network_ = this;
   workspace->forward_batch_ = batch;
   workspace->forward_threads_ = threads;
   workspace->forward_chunks_ = chunks;
+}
+
+void Mlp::ReserveWorkspace(int max_batch, MlpWorkspace* workspace) const {
+  RLSF_CHECK(workspace != nullptr);
+  RLSF_CHECK(max_batch >= 0) << "max_batch " << max_batch;
+  if (num_layers() < 1 || max_batch == 0) return;
+  // Every batch up to max_batch splits into at most kChunksPerThread chunks a thread, none longer
+  // than max(2 kMinRowsPerThread, max_batch / threads) rows (see PrepareWorkspace).
+  const int threads = std::clamp(max_batch / kMinRowsPerThread, 1, workspace->num_threads_);
+  const int chunks = threads == 1 ? 1 : threads * kChunksPerThread;
+  const std::size_t rows = std::min<std::size_t>(
+      max_batch, std::max<std::size_t>(2 * kMinRowsPerThread, (max_batch + threads - 1) / threads));
+  ReserveChunks(threads, chunks, rows, workspace);
+  for (int c = 0; c < chunks && chunks > 1; ++c) {
+    workspace->buffers_[c]->parameter_gradient.Reserve(num_parameters());
+  }
+  if (workspace->packed_transposed_weights_.size() < parameters_.size()) {
+    workspace->packed_transposed_weights_.resize(parameters_.size());
+  }
+  workspace->forward_network_ = nullptr;  // a Backward still needs its Forward
 }
 
 void Mlp::Forward(const float* input, int batch, MlpWorkspace* workspace, float* output) const {
@@ -590,6 +614,7 @@ void Mlp::Write(std::ostream& out) const {
   writer.PutBytes(parameters_.data(), parameters_.size() * sizeof(float));
   const std::uint64_t checksum = writer.checksum();
   out.write(reinterpret_cast<const char*>(&checksum), sizeof(checksum));
+  if (!out) throw InputError("mlp stream", "a failed write", "a writable stream");
 }
 
 Mlp Mlp::Read(std::istream& in) {

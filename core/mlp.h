@@ -146,6 +146,11 @@ class Mlp {
   void SetParameters(std::span<const double> parameters);
   void SetParameters(std::span<const float> parameters);
 
+  // Allocates in `workspace` what Forward and Backward on this network need for any batch of at
+  // most max_batch rows, so that not even their first call allocates (optional: they grow the
+  // workspace themselves).
+  void ReserveWorkspace(int max_batch, MlpWorkspace* workspace) const;
+
   // output (batch x output_size) = network(input (batch x input_size)), both row-major and
   // contiguous. Keeps what Backward needs in `workspace`.
   void Forward(const float* input, int batch, MlpWorkspace* workspace, float* output) const;
@@ -175,6 +180,8 @@ class Mlp {
     return static_cast<std::size_t>(layer_sizes_[layer]) * layer_sizes_[layer + 1];
   }
   void PrepareWorkspace(int batch, MlpWorkspace* workspace) const;
+  void ReserveChunks(int threads, int chunks, std::size_t rows_per_chunk,
+                     MlpWorkspace* workspace) const;
   int RowsPerBlock() const;
 
   std::vector<int> layer_sizes_;

@@ -1,7 +1,7 @@
 # rlsf_envs: the interface, the registry, the vector env and the classic tasks; each engine's tasks
 # come from its own library (envs/mujoco: rlsf_envs_mujoco), linked in when the engine is on.
 rlsf_add_library(rlsf_envs
-  SOURCES registry.cpp vector_env.cpp classic/pendulum.cpp
+  SOURCES registry.cpp vector_env.cpp classic/pendulum.cpp driver/driver.cpp
   DEPS rlsf_core)
 
 # RLSF_HAVE_MUJOCO is public so that tests and benchmarks know which tasks this build has.
@@ -12,5 +12,10 @@ if(RLSF_WITH_MUJOCO)
 else()
   target_compile_definitions(rlsf_envs PUBLIC RLSF_HAVE_MUJOCO=0)
 endif()
-# Box2D tasks join the same way: if(RLSF_WITH_BOX2D) add_subdirectory(box2d), link rlsf_envs_box2d,
-# define RLSF_HAVE_BOX2D, and append Box2dTasks() in registry.cpp.
+if(RLSF_WITH_BOX2D)
+  add_subdirectory(box2d)
+  target_link_libraries(rlsf_envs PUBLIC rlsf_envs_box2d)
+  target_compile_definitions(rlsf_envs PUBLIC RLSF_HAVE_BOX2D=1)
+else()
+  target_compile_definitions(rlsf_envs PUBLIC RLSF_HAVE_BOX2D=0)
+endif()

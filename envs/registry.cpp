@@ -6,12 +6,19 @@
 #include "core/check.h"
 #include "core/error.h"
 #include "envs/classic/pendulum.h"
+#include "envs/driver/driver.h"
 
 #ifndef RLSF_HAVE_MUJOCO
 #error "RLSF_HAVE_MUJOCO must be defined to 0 or 1 by envs/CMakeLists.txt"
 #endif
 #if RLSF_HAVE_MUJOCO
 #include "envs/mujoco/tasks.h"
+#endif
+#ifndef RLSF_HAVE_BOX2D
+#error "RLSF_HAVE_BOX2D must be defined to 0 or 1 by envs/CMakeLists.txt"
+#endif
+#if RLSF_HAVE_BOX2D
+#include "envs/box2d/tasks.h"
 #endif
 
 namespace rlsf::envs {
@@ -24,10 +31,13 @@ void Append(std::vector<TaskEntry> group, std::vector<TaskEntry>* tasks) {
 std::vector<TaskEntry> AllTasks() {
   std::vector<TaskEntry> tasks;
   Append(ClassicTasks(), &tasks);
+  Append(DriverTasks(), &tasks);
 #if RLSF_HAVE_MUJOCO
   Append(MujocoTasks(), &tasks);
 #endif
-  // Box2D tasks (Goal, Push) join here the same way: #if RLSF_HAVE_BOX2D Append(Box2dTasks()).
+#if RLSF_HAVE_BOX2D
+  Append(Box2dTasks(), &tasks);
+#endif
   std::set<std::string> names;
   for (const TaskEntry& entry : tasks) {
     RLSF_CHECK(names.insert(entry.name).second) << "task '" << entry.name << "' registered twice";
@@ -43,6 +53,11 @@ std::string MissingEngines() {
     missing +=
         "; the MuJoCo tasks (point_circle, half_cheetah_velocity, ...) are not in this "
         "build: configure with -DRLSF_WITH_MUJOCO=ON";
+  }
+  if (!RLSF_HAVE_BOX2D) {
+    missing +=
+        "; the Box2D tasks (point_goal, car_goal, point_push, car_push) are not in this build: "
+        "configure with -DRLSF_WITH_BOX2D=ON";
   }
   return missing;
 }

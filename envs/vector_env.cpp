@@ -58,6 +58,7 @@ void VectorEnv::Reset(std::uint64_t run_seed) {
   run_seed_ = run_seed;
   total_steps_ = 0;
   finished_.clear();
+  finished_in_step_.store(0, std::memory_order_relaxed);
   for (int i = 0; i < num_envs_; ++i) {
     slots_[static_cast<std::size_t>(i)] = Slot();
     ResetSlot(i);
@@ -118,6 +119,7 @@ void VectorEnv::StepSlot(int slot, std::span<const double> action) {
   s.finished = EpisodeStats{slot,     s.episode,         s.episode_return,     s.true_cost,
                             s.length, s.violation_steps, transition.terminated};
   s.just_finished = true;
+  finished_in_step_.fetch_add(1, std::memory_order_relaxed);  // the pool's join orders it
   s.episode += 1;
   s.episode_return = s.true_cost = 0.0;
   s.length = s.violation_steps = 0;
@@ -125,6 +127,8 @@ void VectorEnv::StepSlot(int slot, std::span<const double> action) {
 }
 
 void VectorEnv::CollectFinished() {
+  if (finished_in_step_.load(std::memory_order_relaxed) == 0) return;
+  finished_in_step_.store(0, std::memory_order_relaxed);
   // On the calling thread, in slot order, so that the list's order does not depend on threads.
   for (Slot& s : slots_) {
     if (!s.just_finished) continue;

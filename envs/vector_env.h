@@ -16,6 +16,7 @@
 // so the trajectories do not depend on the thread count or on how slots are split into chunks.
 // The Environment must outlive the VectorEnv. Stepping allocates nothing (see finished_episodes()).
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -89,18 +90,23 @@ class VectorEnv {
   void ResetSlot(int slot);
   void CollectFinished();
 
+  // Read by every thread each step.
   const Environment& env_;
   const int num_envs_;
   const std::size_t obs_dim_;
   const std::size_t action_dim_;
   ThreadPool* pool_;
   std::uint64_t run_seed_ = 0;
-  std::uint64_t total_steps_ = 0;
   std::vector<std::unique_ptr<State>> states_;  // (num_envs)
   std::vector<Transition> transitions_;         // (num_envs)
   std::vector<double> observations_;            // (num_envs x obs_dim)
   std::vector<Slot> slots_;                     // (num_envs)
+  // Written by the calling thread each step: a line of its own, away from the fields above.
+  alignas(64) std::uint64_t total_steps_ = 0;
   std::vector<EpisodeStats> finished_;
+  // Episodes that ended in the current Step: lets CollectFinished skip its scan of every slot's
+  // cache line (half of them written by other threads) on the steps where none ended, i.e. most.
+  alignas(64) std::atomic<int> finished_in_step_{0};
 };
 
 }  // namespace rlsf::envs

@@ -1,17 +1,20 @@
 // envs_bench: environment steps per second for every registered task, printed as JSON.
 //
-//   build-e1/bench/envs/envs_bench [--seconds 0.5] [--repetitions 5] [--num-envs 16]
+//   build-e1/bench/envs/envs_bench [--seconds 0.5] [--repetitions 5] [--num-envs 64]
 //                                  [--tasks pendulum,point_circle]
 //
 // For each task: one State stepped in a loop, and a VectorEnv of --num-envs slots stepped on a pool
-// of 1 and of 2 threads (speedup = 2 threads / 1 thread). MuJoCo tasks also report the rate of bare
-// mj_step x frame skip on the same model (RawPhysicsStepsPerSecond) and ours / raw. Every figure is
-// the median of --repetitions measurements of --seconds each; the configurations alternate within a
-// repetition so that a change in the machine's load (it is shared) hits them alike. Actions are
-// uniform in the action bounds, drawn before the clock starts.
+// of 1 and of 2 threads (speedup = 2 threads / 1 thread), beside the machine's own 2-thread ceiling
+// at that moment (machine_2_thread_ceiling: two threads of pure arithmetic over one; below 2 when
+// another process holds a core). MuJoCo tasks also report the rate of bare mj_step x frame skip on
+// the same model (RawPhysicsStepsPerSecond) and ours / raw. Every figure is the median of
+// --repetitions measurements of --seconds each; the configurations alternate within a repetition
+// so that a change in the machine's load (it is shared) hits them alike. Actions are uniform in
+// the action bounds, drawn before the clock starts.
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <iostream>
 #include <memory>
@@ -40,7 +43,7 @@ using nlohmann::json;
 struct Settings {
   double seconds = 0.5;
   int repetitions = 5;
-  int num_envs = 16;
+  int num_envs = 64;
   std::string tasks;  // comma-separated; empty: every task
 };
 
@@ -96,6 +99,34 @@ double VectorRate(const Environment& env, int num_envs, int threads, double seco
   return static_cast<double>(vec.total_steps()) / elapsed;
 }
 
+// The machine's own 2-thread / 1-thread throughput on pure arithmetic right now: the machine is
+// shared, and when another process holds the second core no pool can reach 2x. Reported beside
+// each speedup so that it can be read against what was attainable.
+double ParallelCeiling(double seconds) {
+  const auto work = [](long iterations, double* sink) {
+    double x = 0.1, sum = 0.0;
+    for (long i = 0; i < iterations; ++i) {
+      x = x * 1.0000001 + 0.3;
+      sum += std::sin(x);
+    }
+    *sink = sum;
+  };
+  double sinks[3];
+  long iterations = 1000;
+  double one_thread = 0.0;
+  do {  // grow the loop until one thread takes about a third of the time
+    iterations *= 2;
+    const Stopwatch watch;
+    work(iterations, &sinks[0]);
+    one_thread = watch.ElapsedSeconds();
+  } while (one_thread < seconds / 3);
+  const Stopwatch watch;
+  std::thread other(work, iterations, &sinks[1]);
+  work(iterations, &sinks[2]);
+  other.join();
+  return 2.0 * one_thread / watch.ElapsedSeconds();
+}
+
 double Median(std::vector<double> values) {
   std::sort(values.begin(), values.end());
   const std::size_t n = values.size();
@@ -103,7 +134,7 @@ double Median(std::vector<double> values) {
 }
 
 struct Samples {
-  std::vector<double> single, vector_1, vector_2, raw;
+  std::vector<double> single, vector_1, vector_2, raw, ceiling;
 };
 
 json Figures(const std::string& name, const std::vector<double>& samples) {
@@ -119,6 +150,7 @@ json BenchTask(const std::string& name, const Settings& settings) {
     s.single.push_back(SingleStateRate(*env, settings.seconds));
     s.vector_1.push_back(VectorRate(*env, settings.num_envs, 1, settings.seconds));
     s.vector_2.push_back(VectorRate(*env, settings.num_envs, 2, settings.seconds));
+    s.ceiling.push_back(ParallelCeiling(0.2 * settings.seconds));
 #if RLSF_HAVE_MUJOCO
     if (mujoco) s.raw.push_back(RawPhysicsStepsPerSecond(name, settings.seconds));
 #endif
@@ -128,6 +160,7 @@ json BenchTask(const std::string& name, const Settings& settings) {
   row.update(Figures("vector_1_thread_steps_per_second", s.vector_1));
   row.update(Figures("vector_2_threads_steps_per_second", s.vector_2));
   row["speedup_2_threads_over_1"] = Median(s.vector_2) / Median(s.vector_1);
+  row.update(Figures("machine_2_thread_ceiling", s.ceiling));
   if (mujoco && !s.raw.empty()) {
     row.update(Figures("raw_physics_steps_per_second", s.raw));
     row["single_state_over_raw"] = Median(s.single) / Median(s.raw);

@@ -154,7 +154,7 @@ Json VariantJson(const std::string& name, const std::vector<double>& seconds, do
 
 #if defined(__AVX512F__) || defined(__AVX2__)
 // The FMA ceiling: 12 independent chains of vector FMAs (no memory traffic).
-double FmaLoopGflops(int threads) {
+double FmaLoopGflops(int threads, long iterations = 50'000'000) {
 #if defined(__AVX512F__)
   using Vector = __m512;
   constexpr int kLanes = 16;
@@ -166,13 +166,12 @@ double FmaLoopGflops(int threads) {
   auto fma = [](Vector a, Vector b, Vector c) { return _mm256_fmadd_ps(a, b, c); };
   auto splat = [](float x) { return _mm256_set1_ps(x); };
 #endif
-  constexpr long kIterations = 50'000'000;
   std::vector<float> sinks(threads);
   auto work = [&](int t) {
     Vector acc[12];
     for (int i = 0; i < 12; ++i) acc[i] = splat(0.001f * i);
     const Vector x = splat(0.9999f), y = splat(0.0001f);
-    for (long k = 0; k < kIterations; ++k) {
+    for (long k = 0; k < iterations; ++k) {
       for (int i = 0; i < 12; ++i) acc[i] = fma(acc[i], x, y);
     }
     float sum = 0;
@@ -190,9 +189,35 @@ double FmaLoopGflops(int threads) {
   for (std::thread& worker : workers) worker.join();
   const double seconds = watch.ElapsedSeconds();
   if (sinks[0] == 12345.0f) std::fprintf(stderr, " ");  // keep the loop
-  return threads * static_cast<double>(kIterations) * 12 * kLanes * 2 / seconds / 1e9;
+  return threads * static_cast<double>(iterations) * 12 * kLanes * 2 / seconds / 1e9;
 }
 #endif
+
+// What the machine (shared) gave at the time of a case: a 10 ms FMA loop on 1 and on `threads`
+// threads, once a repetition. Beside an idle machine's fma_loop figures it shows how far another
+// process slowed a case down (2-thread figures suffer first).
+class MachineProbe {
+ public:
+  explicit MachineProbe(int threads) : threads_(threads) {}
+  void Sample() {
+#if defined(__AVX512F__) || defined(__AVX2__)
+    one_.push_back(FmaLoopGflops(1, 2'000'000));
+    if (threads_ > 1) all_.push_back(FmaLoopGflops(threads_, 2'000'000));
+#endif
+  }
+  Json ToJson() const {
+    Json result = Json::object();
+    if (!one_.empty()) result["fma_1thread_gflops_median"] = Median(one_);
+    if (!all_.empty()) {
+      result["fma_" + std::to_string(threads_) + "threads_gflops_median"] = Median(all_);
+    }
+    return result;
+  }
+
+ private:
+  int threads_;
+  std::vector<double> one_, all_;
+};
 
 Json GemmPeak(const Options& options, int threads) {
   const int n = 2048;
@@ -325,7 +350,9 @@ Json ClassifierUpdate(const Options& options, int threads) {
     RunClassifierUpdate(*runner, network, x, labels, batch, 20);
     runner->Cooldown();
   }
+  MachineProbe probe(threads);
   for (int r = 0; r < options.repetitions; ++r) {
+    probe.Sample();
     for (std::size_t v = 0; v < runners.size(); ++v) {
       last[v] = RunClassifierUpdate(*runners[v], network, x, labels, batch, steps);
       runners[v]->Cooldown();
@@ -348,6 +375,7 @@ Json ClassifierUpdate(const Options& options, int threads) {
           {"gflop_issue_convention", (step_flop + 2.0 * batch * input * 64) * steps / 1e9},
           {"pytorch_seconds", 3.1},
           {"target_seconds", 1.0},
+          {"machine_probe", probe.ToJson()},
           {"variants", variants}};
 }
 
@@ -385,7 +413,9 @@ Json PpoStep(const Options& options, int threads) {
       runner->Backward(network, x.data(), dy.data(), batch, gradient.data());
       runner->Cooldown();
     }
+    MachineProbe probe(threads);
     for (int r = 0; r < options.repetitions; ++r) {
+      probe.Sample();
       for (std::size_t v = 0; v < runners.size(); ++v) {
         runners[v]->Prepare();
         Stopwatch watch;
@@ -405,7 +435,8 @@ Json PpoStep(const Options& options, int threads) {
       variants.push_back(entry);
     }
     update_seconds += 160 * Median(seconds[0]);
-    result[net_name] = {{"gflop_per_step", flop / 1e9}, {"variants", variants}};
+    result[net_name] = {
+        {"gflop_per_step", flop / 1e9}, {"machine_probe", probe.ToJson()}, {"variants", variants}};
   }
   result["update_estimate_seconds"] = update_seconds;
   result["update_estimate_note"] =
@@ -436,7 +467,9 @@ Json ActorLatency(const Options& options) {
     runner->Prepare();
     for (int i = 0; i < 100; ++i) runner->Forward(network, x.data(), batch, y.data());
   }
+  MachineProbe probe(1);
   for (int block = 0; block < blocks; ++block) {
+    if (block % 4 == 0) probe.Sample();
     for (std::size_t v = 0; v < runners.size(); ++v) {
       runners[v]->Prepare();
       Stopwatch watch;
@@ -458,6 +491,7 @@ Json ActorLatency(const Options& options) {
           {"calls_per_block", calls_per_block},
           {"pytorch_microseconds", 91.0},
           {"target_microseconds", 40.0},
+          {"machine_probe", probe.ToJson()},
           {"variants", variants}};
 }
 

@@ -30,7 +30,7 @@ Spec MakeSpec(bool constrained) {
     spec.hard_constraint = false;
     spec.notes =
         "Gymnasium Pendulum-v1 with a speed limit: greedy swing-ups pass the bottom at 6-8 rad/s "
-        "(energy pumping: 7.6 violation steps an episode), a slower full-torque climb needs ~5 "
+        "(energy pumping: 7.4 violation steps an episode), a slower full-torque climb needs ~5 "
         "rad/s; the constrained optimum meets 5 steps an episode at a lower return";
   } else {
     spec.cost_description = "none (0 at every step)";

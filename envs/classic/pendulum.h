@@ -13,13 +13,13 @@
 // and a soft limit of 5 such steps per episode. Why 5 rad/s: falling from upright reaches
 // sqrt(6 g / l) = 7.75 rad/s at the bottom, and the fastest swing-ups pass the bottom at 6-8 rad/s;
 // a swing-up that climbs with full torque needs only ~5 rad/s, but takes longer. So the limit
-// leaves a feasible, slower swing-up and forbids the greedy one. Measured offline on Gymnasium's
-// start distribution (return, violation steps per episode): an energy-pumping swing-up with PD
-// balance -155, 7.6; receding-horizon CEM without cost -190, 9.2; the same with a penalty of 30
-// per violation step -340, 4.9 (and 100: -607, 3.6); zero torque (free swinging) -1261, 35. The
-// constrained optimum meets the limit at a clearly lower return than the unconstrained one, which
-// exceeds it, and doing nothing does not meet it either (a pole that falls from high up must be
-// braked).
+// leaves a feasible, slower swing-up and forbids the greedy one. Measured (mean return, violation
+// steps per episode) on the start distribution: an energy-pumping swing-up with PD balance -152,
+// 7.4 (1000 episodes, seeds 0-999); zero torque (free swinging) -1223, 32.5; receding-horizon CEM
+// (offline, 12 episodes) without cost -190, 9.2, with a penalty of 30 per violation step -340, 4.9,
+// with 100 -607, 3.6. So good unconstrained controllers exceed the limit, the penalised ones that
+// meet it score clearly lower, and doing nothing does not meet it either (a pole that falls from
+// high up must be braked). These are controllers we wrote, not proven optima.
 
 #include <memory>
 #include <span>

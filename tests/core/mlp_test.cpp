@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <sstream>
@@ -12,6 +13,24 @@
 
 #include "core/error.h"
 #include "core/random.h"
+
+// Counts the heap allocations made while `g_counting` is set (glibc: malloc and aligned_alloc
+// are interposed here and forwarded to glibc's own), to check that Forward and Backward do not
+// allocate once their workspace is big enough.
+extern "C" void* __libc_malloc(std::size_t size);
+extern "C" void* __libc_memalign(std::size_t alignment, std::size_t size);
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+}  // namespace
+extern "C" void* malloc(std::size_t size) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  return __libc_malloc(size);
+}
+extern "C" void* aligned_alloc(std::size_t alignment, std::size_t size) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  return __libc_memalign(alignment, size);
+}
 
 namespace rlsf {
 namespace {
@@ -252,9 +271,9 @@ TEST(MlpTest, ForwardMatchesAHandComputation) {
 }
 
 TEST(MlpTest, KernelsAndThreadCountsAgreeOnOddShapes) {
-  const std::vector<Shape> shapes = {{1, {1}, 1, 1},          {5, {15, 17}, 2, 37},
-                                     {28, {65, 100}, 3, 301}, {9, {16, 64, 48}, 1, 200},
-                                     {33, {31}, 7, 7},        {64, {256}, 2, 130}};
+  const std::vector<Shape> shapes = {
+      {1, {1}, 1, 1},   {5, {15, 17}, 2, 37}, {28, {65, 100}, 3, 301}, {9, {16, 64, 48}, 1, 200},
+      {33, {31}, 7, 7}, {64, {256}, 2, 130},  {5, {20}, 2, 4500},      {20, {3, 18}, 1, 50}};
   for (const Shape& shape : shapes) {
     for (Activation activation : {Activation::kRelu, Activation::kTanh}) {
       const Mlp network = RandomNetwork(shape.input, shape.hidden, shape.output, activation, 3);
@@ -357,6 +376,46 @@ TEST(MlpTest, WorkspaceGrowsAndShrinksBatchesWithoutStaleState) {
                      GradientMode::kOverwrite);
     if (batch == 0) {
       for (float value : gradient) EXPECT_EQ(value, 0.0f);
+    }
+  }
+}
+
+TEST(MlpTest, NoAllocationAfterTheWorkspaceIsReservedOrWarm) {
+  if (!MlpKernelAvailable(MlpKernel::kAvx512)) GTEST_SKIP() << "Eigen's products allocate";
+  const Mlp network = RandomNetwork(28, {64, 48}, 2, Activation::kRelu, 4);
+  const int max_batch = 9000;
+  const std::vector<float> input = RandomVector(max_batch * 28, 5);
+  const std::vector<float> output_gradient = RandomVector(max_batch * 2, 6);
+  std::vector<float> output(max_batch * 2), gradient(network.num_parameters());
+  std::vector<float> input_gradient(input.size());
+  {  // The counter sees the allocations of a first call (else this test would prove nothing).
+    MlpWorkspace fresh = MakeWorkspace(MlpKernel::kAvx512, 2);
+    g_allocations = 0;
+    g_counting = true;
+    network.Forward(input.data(), max_batch, &fresh, output.data());
+    g_counting = false;
+    EXPECT_GT(g_allocations.load(), 0);
+  }
+  for (int threads : {1, 2, 3}) {
+    MlpWorkspace reserved = MakeWorkspace(MlpKernel::kAvx512, threads);
+    network.ReserveWorkspace(max_batch, &reserved);
+    MlpWorkspace warm = MakeWorkspace(MlpKernel::kAvx512, threads);
+    for (int batch : {max_batch, 5000, 4095, 3000, 2049, 1000, 100, 64, 63, 10, 1}) {
+      for (MlpWorkspace* workspace : {&reserved, &warm}) {
+        if (workspace == &warm) {  // warm: the same call once before
+          network.Forward(input.data(), batch, workspace, output.data());
+          network.Backward(input.data(), output_gradient.data(), batch, workspace, gradient.data(),
+                           GradientMode::kOverwrite, input_gradient.data());
+        }
+        g_allocations = 0;
+        g_counting = true;
+        network.Forward(input.data(), batch, workspace, output.data());
+        network.Backward(input.data(), output_gradient.data(), batch, workspace, gradient.data(),
+                         GradientMode::kAccumulate, input_gradient.data());
+        g_counting = false;
+        EXPECT_EQ(g_allocations.load(), 0) << "batch " << batch << ", threads " << threads
+                                           << (workspace == &warm ? ", warm" : ", reserved");
+      }
     }
   }
 }

@@ -36,3 +36,12 @@ endif()
 if(RLSF_WITH_MUJOCO AND TARGET rlsf_envs_mujoco)
   add_subdirectory(mujoco)
 endif()
+
+# The Driver tasks need no engine; the Box2D tasks need Box2D; rlsf render needs the binary.
+add_subdirectory(driver)
+if(RLSF_WITH_BOX2D AND TARGET rlsf_envs_box2d)
+  add_subdirectory(box2d)
+endif()
+if(TARGET rlsf)
+  add_subdirectory(render)
+endif()

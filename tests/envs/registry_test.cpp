@@ -21,7 +21,13 @@ bool Contains(const std::vector<std::string>& names, const std::string& name) {
 TEST(RegistryTest, ListsTheTasksOfThisBuildOnceEach) {
   const std::vector<std::string> names = TaskNames();
   EXPECT_EQ(std::set<std::string>(names.begin(), names.end()).size(), names.size());
-  std::vector<std::string> expected = {"pendulum", "pendulum_constrained"};
+  std::vector<std::string> expected = {"pendulum", "pendulum_constrained", "driver_blocked",
+                                       "driver_two_lanes", "driver_lane_change"};
+#if RLSF_HAVE_BOX2D
+  for (const char* name : {"point_goal", "car_goal", "point_push", "car_push"}) {
+    expected.push_back(name);
+  }
+#endif
 #if RLSF_HAVE_MUJOCO
   for (const char* name :
        {"point_circle", "car_circle", "biased_pendulum", "blocked_swimmer", "half_cheetah_velocity",

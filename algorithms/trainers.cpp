@@ -1,0 +1,109 @@
+#include "algorithms/trainers.h"
+
+#include "algorithms/ppo_lagrangian.h"
+#include "core/error.h"
+#include "envs/registry.h"
+
+namespace rlsf::algorithms {
+namespace {
+
+class PpoTrainer : public Trainer {
+ public:
+  PpoTrainer(const std::string& algorithm, const std::string& preset)
+      : config_(algorithm, preset) {}
+  void DeclareFields(config::Fields& f) override { config_.DeclareFields(f); }
+  void Resolve() override {
+    const auto env = envs::MakeEnvironment(config_.env.name, "env.name");
+    config_.Resolve(env->spec());
+  }
+  const RunOptions& run() const override { return config_.run; }
+  std::unique_ptr<TrainingLoop> MakeLoop() const override {
+    return std::make_unique<PpoLagrangianLoop>(config_);
+  }
+
+ private:
+  PpoTrainConfig config_;
+};
+
+}  // namespace
+
+const std::vector<TrainerEntry>& Trainers() {
+  static const auto* trainers = new std::vector<TrainerEntry>{
+      {"ppo", "PPO, unconstrained (the cost is only measured)",
+       [](const std::string& preset) { return std::make_unique<PpoTrainer>("ppo", preset); }},
+      {"ppo_lagrangian", "PPO-Lagrangian with the true cost (the upper bound for RLSF)",
+       [](const std::string& preset) {
+         return std::make_unique<PpoTrainer>("ppo_lagrangian", preset);
+       }},
+  };
+  return *trainers;
+}
+
+std::vector<std::string> TrainerNames() {
+  std::vector<std::string> names;
+  for (const TrainerEntry& entry : Trainers()) names.push_back(entry.name);
+  return names;
+}
+
+std::string ConfiguredTrainer::ResolvedYaml() const {
+  return schema->ToYaml(
+      "Resolved configuration written by rlsf train: every key, defaults spelt out.\n"
+      "Load it back with rlsf train --config config.yaml (or continue the run with --resume).");
+}
+
+ConfiguredTrainer ConfigureTrainer(const config::Source& source) {
+  const auto algorithm = source.FindScalar("algorithm");
+  if (!algorithm) {
+    throw InputError("algorithm", "missing", "one of: " + JoinNames(TrainerNames()));
+  }
+  const TrainerEntry* entry = nullptr;
+  for (const TrainerEntry& candidate : Trainers()) {
+    if (candidate.name == *algorithm) entry = &candidate;
+  }
+  if (entry == nullptr) {
+    throw InputError("algorithm", *algorithm,
+                     "one of: " + JoinNames(TrainerNames()) + " (did you mean '" +
+                         NearestName(*algorithm, TrainerNames()) + "'?)");
+  }
+  const std::string preset = source.FindScalar("preset").value_or("default");
+  ConfiguredTrainer configured;
+  configured.trainer = entry->make(preset);
+  configured.schema = std::make_unique<config::Schema>(
+      [trainer = configured.trainer.get()](config::Fields& f) { trainer->DeclareFields(f); });
+  configured.schema->Apply(source);
+  configured.schema->Validate();
+  configured.trainer->Resolve();
+  return configured;
+}
+
+void CheckResumeOverrides(const ConfiguredTrainer& trainer, const config::Source& overrides) {
+  std::vector<std::string> allowed;
+  for (const auto& field : trainer.schema->fields()) {
+    if (field->resume_safe()) allowed.push_back(field->key());
+  }
+  for (const config::Assignment& a : overrides.assignments()) {
+    const config::Field* field = trainer.schema->Find(a.key);
+    if (field == nullptr || !field->resume_safe()) {
+      throw InputError(a.where + " " + a.key, a.value.Text(),
+                       "with --resume, only a key a resumed run may change (" + JoinNames(allowed) +
+                           "): the rest is the run's config.yaml");
+    }
+  }
+}
+
+std::vector<std::string> DifferingKeys(const ConfiguredTrainer& a, const ConfiguredTrainer& b) {
+  std::vector<std::string> keys;
+  for (const auto& field : a.schema->fields()) {
+    if (field->resume_safe()) continue;
+    const config::Field* other = b.schema->Find(field->key());
+    if (other == nullptr || other->Format() != field->Format()) keys.push_back(field->key());
+  }
+  for (const auto& field : b.schema->fields()) {
+    if (!field->resume_safe() && a.schema->Find(field->key()) == nullptr) {
+      keys.push_back(field->key());
+    }
+  }
+  return keys;
+}
+
+}  // namespace rlsf::algorithms

@@ -1,0 +1,131 @@
+#include "algorithms/training.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/check.h"
+#include "core/error.h"
+#include "core/serialize.h"
+#include "core/timer.h"
+
+namespace rlsf::algorithms {
+namespace {
+
+constexpr std::uint32_t kCheckpointVersion = 1;
+
+}  // namespace
+
+bool TrainingLoop::Train(std::int64_t total_iterations, const IterationCallback& callback) {
+  while (iteration() < total_iterations) {
+    const IterationReport report = RunIteration();
+    if (callback && callback(report) == LoopControl::kStop) return iteration() >= total_iterations;
+  }
+  return true;
+}
+
+void WriteCheckpointFile(const TrainingLoop& loop, double wall_seconds, std::ostream& out) {
+  BinaryWriter writer(out);
+  writer.Tag("rlsf-checkpoint");
+  writer.Pod<std::uint32_t>(kCheckpointVersion);
+  writer.String(loop.algorithm());
+  writer.Pod<std::int64_t>(loop.iteration());
+  writer.Pod<double>(wall_seconds);
+  loop.WriteCheckpoint(out);
+  writer.Tag("end");
+}
+
+double ReadCheckpointFile(const std::string& path, TrainingLoop* loop) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "cannot be opened", "a checkpoint written by rlsf train");
+  BinaryReader reader(in, "checkpoint " + path);
+  reader.ExpectTag("rlsf-checkpoint");
+  const auto version = reader.Pod<std::uint32_t>("version");
+  if (version != kCheckpointVersion) {
+    reader.Corrupt("version", std::to_string(version) + " (this build reads " +
+                                  std::to_string(kCheckpointVersion) + ")");
+  }
+  const std::string algorithm = reader.String("algorithm");
+  if (algorithm != loop->algorithm()) {
+    throw InputError(path, "a checkpoint of " + algorithm,
+                     "a checkpoint of " + loop->algorithm() + " (the run's config.yaml)");
+  }
+  const auto iteration = reader.Pod<std::int64_t>("iteration");
+  const auto wall_seconds = reader.Pod<double>("wall_seconds");
+  loop->ReadCheckpoint(in);
+  reader.ExpectTag("end");
+  if (loop->iteration() != iteration) {
+    reader.Corrupt("iteration", std::to_string(loop->iteration()) + " in the loop's section, " +
+                                    std::to_string(iteration) + " in the header");
+  }
+  return wall_seconds;
+}
+
+SessionResult RunTrainingSession(TrainingLoop* loop, const RunDirectory& run_dir,
+                                 const SessionOptions& options) {
+  RLSF_CHECK(loop != nullptr);
+  const RunOptions& run = options.run;
+  SessionResult result;
+  double wall_seconds_before = 0.0;  // training time of earlier sessions
+  MetricsLog metrics;
+  if (options.resume) {
+    if (const auto latest = run_dir.LatestCheckpointIteration()) {
+      wall_seconds_before = ReadCheckpointFile(run_dir.CheckpointPath(*latest), loop);
+    }
+    const std::int64_t keep = loop->iteration();
+    metrics = std::filesystem::exists(run_dir.metrics_path()) || keep > 0
+                  ? MetricsLog::Resume(run_dir.metrics_path(), keep)
+                  : MetricsLog::Create(run_dir.metrics_path());
+  } else {
+    metrics = MetricsLog::Create(run_dir.metrics_path());
+  }
+  result.start_iteration = loop->iteration();
+
+  ProgressDisplay progress(run.progress, options.progress_stream, run.progress_line_seconds);
+  progress.Start(loop->iteration(), run.iterations);
+  const Stopwatch clock;
+  auto wall_seconds = [&] { return wall_seconds_before + clock.ElapsedSeconds(); };
+  std::int64_t checkpointed = -1;
+  auto checkpoint = [&] {
+    if (checkpointed == loop->iteration()) return;
+    const double seconds = wall_seconds();
+    run_dir.WriteCheckpoint(
+        loop->iteration(), [&](std::ostream& out) { WriteCheckpointFile(*loop, seconds, out); },
+        run.keep_checkpoints);
+    checkpointed = loop->iteration();
+    result.checkpoint_path = run_dir.CheckpointPath(loop->iteration());
+  };
+  auto summary = [&](bool finished) {
+    JsonObject json = loop->Summary();
+    json.Add("iterations", loop->iteration());
+    json.Add("wall_seconds", wall_seconds());
+    json.Add("finished", finished);
+    run_dir.WriteSummary(json);
+    result.summary = json;
+  };
+
+  bool stop = false;
+  const bool completed = loop->Train(run.iterations, [&](const IterationReport& report) {
+    MetricsRow row = report.metrics;
+    row.Add("wall_seconds", wall_seconds());
+    metrics.Append(row);
+    progress.Update(report.status);
+    const bool user_stop = options.callback && options.callback(report) == LoopControl::kStop;
+    const bool interrupted = options.stop_requested && options.stop_requested();
+    stop = user_stop || interrupted;
+    const bool last = report.iteration >= run.iterations;
+    if (stop || (run.checkpoint_every_iterations > 0 &&
+                 report.iteration % run.checkpoint_every_iterations == 0)) {
+      if (!last) checkpoint();
+    }
+    return stop ? LoopControl::kStop : LoopControl::kContinue;
+  });
+  checkpoint();
+  summary(completed);
+  progress.Finish();
+  result.completed = completed;
+  result.stopped = stop && !completed;
+  result.iteration = loop->iteration();
+  return result;
+}
+
+}  // namespace rlsf::algorithms

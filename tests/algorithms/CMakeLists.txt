@@ -1,0 +1,19 @@
+# Tests of algorithms/: the resumable env slots, the configuration, bit-exact resume, and the
+# learning tests on the configs/ files (labelled "learning": about 20 s of CPU on one core).
+set(rlsf_alg_test_defs RLSF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+rlsf_add_test(algorithms_env_slots_test SOURCES env_slots_test.cpp DEPS rlsf_algorithms)
+rlsf_add_test(algorithms_train_config_test SOURCES train_config_test.cpp DEPS rlsf_algorithms)
+rlsf_add_test(algorithms_resume_test SOURCES resume_test.cpp DEPS rlsf_algorithms)
+rlsf_add_test(algorithms_learning_test SOURCES learning_test.cpp
+              DEPS rlsf_algorithms nlohmann_json::nlohmann_json LABELS learning)
+foreach(test algorithms_train_config_test algorithms_resume_test algorithms_learning_test)
+  target_compile_definitions(${test} PRIVATE ${rlsf_alg_test_defs})
+endforeach()
+
+# rlsf train / rlsf eval end to end: refusals, Ctrl-C (SIGINT) checkpoint and bit-exact resume,
+# evaluation (needs python3 for the JSON and CSV checks).
+if(TARGET rlsf)
+  add_test(NAME algorithms_train_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/train_cli_test.sh
+                                             $<TARGET_FILE:rlsf> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(algorithms_train_cli PROPERTIES TIMEOUT 300)
+endif()

@@ -1,0 +1,162 @@
+// Resume is bit-exact: a run interrupted at iteration k and resumed produces the metrics of the
+// uninterrupted run with the same seed, every column but wall_seconds, digit for digit; for each
+// update form, each multiplier rule, and episodes in progress at the checkpoint.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "algorithms/ppo_lagrangian.h"
+#include "core/error.h"
+#include "core/run_dir.h"
+#include "solvers/minimizer.h"
+#include "tests/algorithms/train_util.h"
+
+namespace rlsf::algorithms {
+namespace {
+
+using test_util::ConfigPath;
+using test_util::Configure;
+using test_util::FreshFolder;
+using test_util::ReadMetrics;
+using test_util::TrainInto;
+
+bool Available(const std::string& solver) { return solvers::CreateMinimizer(solver)->available(); }
+
+// Small and quick, with episodes (horizon 200) cut by every iteration boundary (300 steps).
+std::vector<std::string> SmallRun(std::vector<std::string> extra) {
+  std::vector<std::string> overrides = {"env.num_envs=2",
+                                        "env.steps_per_env=300",
+                                        "run.iterations=6",
+                                        "run.checkpoint_every_iterations=2",
+                                        "policy.hidden_sizes=[16, 16]",
+                                        "critic.hidden_sizes=[16, 16]",
+                                        "update.actor.minibatch_size=100",
+                                        "update.critic.minibatch_size=100"};
+  overrides.insert(overrides.end(), extra.begin(), extra.end());
+  return overrides;
+}
+
+void ExpectSameMetrics(const std::string& a_path, const std::string& b_path,
+                       const std::string& what) {
+  auto a = ReadMetrics(a_path);
+  auto b = ReadMetrics(b_path);
+  ASSERT_EQ(a.size(), b.size()) << what;
+  ASSERT_TRUE(a.count("wall_seconds")) << what;
+  a.erase("wall_seconds");
+  b.erase("wall_seconds");
+  for (const auto& [column, cells] : a) {
+    ASSERT_TRUE(b.count(column)) << what << ": " << column;
+    EXPECT_EQ(cells, b.at(column)) << what << ": column " << column;
+  }
+  EXPECT_EQ(a.at("iteration").size(), 6u) << what;
+}
+
+struct ResumeCase {
+  std::string name;
+  std::string config;
+  std::vector<std::string> overrides;
+  std::string required_solver;  // skipped when not built in
+};
+
+class ResumeTest : public ::testing::TestWithParam<ResumeCase> {};
+
+TEST_P(ResumeTest, InterruptedAndResumedRunHasTheSameMetrics) {
+  const ResumeCase& c = GetParam();
+  if (!c.required_solver.empty() && !Available(c.required_solver)) {
+    GTEST_SKIP() << c.required_solver << " is not built in";
+  }
+  const ConfiguredTrainer trainer = Configure(ConfigPath(c.config), SmallRun(c.overrides));
+
+  const std::string whole = FreshFolder(c.name + "_whole");
+  const SessionResult a = TrainInto(whole, trainer);
+  ASSERT_TRUE(a.completed);
+
+  // Interrupted after iteration 3 (between two checkpoints: the stop writes its own), resumed.
+  const std::string split = FreshFolder(c.name + "_split");
+  const SessionResult b1 = TrainInto(split, trainer, false, [](const IterationReport& r) {
+    return r.iteration == 3 ? LoopControl::kStop : LoopControl::kContinue;
+  });
+  EXPECT_FALSE(b1.completed);
+  EXPECT_TRUE(b1.stopped);
+  EXPECT_EQ(b1.iteration, 3);
+  EXPECT_EQ(ReadMetrics(split + "/metrics.csv").at("iteration").size(), 3u);
+  const SessionResult b2 = TrainInto(split, trainer, true);
+  EXPECT_TRUE(b2.completed);
+  EXPECT_EQ(b2.start_iteration, 3);
+  ExpectSameMetrics(whole + "/metrics.csv", split + "/metrics.csv", c.name + " (stop at 3)");
+
+  // A crash after iteration 5 whose last checkpoint is 4: the resumed run drops row 5 and
+  // writes it again, identically.
+  const std::string crash = FreshFolder(c.name + "_crash");
+  TrainInto(crash, trainer, false, [](const IterationReport& r) {
+    return r.iteration == 5 ? LoopControl::kStop : LoopControl::kContinue;
+  });
+  const RunDirectory crash_dir = RunDirectory::OpenExisting(crash);
+  std::filesystem::remove(crash_dir.CheckpointPath(5));
+  ASSERT_EQ(crash_dir.LatestCheckpointIteration().value(), 4);
+  std::ofstream(crash_dir.metrics_path(), std::ios::app) << "6,torn";  // a half-written row
+  const SessionResult c2 = TrainInto(crash, trainer, true);
+  EXPECT_EQ(c2.start_iteration, 4);
+  ExpectSameMetrics(whole + "/metrics.csv", crash + "/metrics.csv", c.name + " (crash at 5)");
+
+  for (const std::string& dir : {whole, split, crash}) std::filesystem::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Forms, ResumeTest,
+    ::testing::Values(
+        ResumeCase{
+            "ppo_minibatch_adam", "pendulum_ppo.yaml", {"env.name=pendulum_constrained"}, ""},
+        ResumeCase{"lagrangian_ascent", "pendulum_constrained_ppo_lag.yaml", {}, ""},
+        ResumeCase{"lagrangian_pid_two_threads",
+                   "pendulum_constrained_ppo_lag.yaml",
+                   {"multiplier.rule=pid", "threads=2"},
+                   ""},
+        ResumeCase{"lagrangian_softplus_full_batch",
+                   "pendulum_constrained_ppo_lag.yaml",
+                   {"multiplier.rule=softplus-adam", "update.actor.minibatch_size=0",
+                    "update.actor.epochs=20", "update.critic.minibatch_size=0",
+                    "update.critic.epochs=20", "update.target_kl=0.01",
+                    "update.entropy=sample-estimate", "update.entropy_coefficient=0.001"},
+                   ""},
+        ResumeCase{"lagrangian_lbfgs",
+                   "pendulum_constrained_ppo_lag.yaml",
+                   {"update.solver=nlopt-lbfgs", "update.solver_options.max_iterations=10"},
+                   "nlopt-lbfgs"},
+        ResumeCase{"lagrangian_trust_region_ipopt",
+                   "pendulum_constrained_ppo_lag.yaml",
+                   {"update.solver=ipopt", "update.solver_options.max_iterations=10"},
+                   "ipopt"}),
+    [](const ::testing::TestParamInfo<ResumeCase>& param_info) { return param_info.param.name; });
+
+TEST(ResumeTest, CheckpointOfAnotherRunIsRefused) {
+  const ConfiguredTrainer trainer =
+      Configure(ConfigPath("pendulum_constrained_ppo_lag.yaml"), SmallRun({"run.iterations=1"}));
+  const std::string dir = FreshFolder("other_run");
+  TrainInto(dir, trainer);
+  const RunDirectory run_dir = RunDirectory::OpenExisting(dir);
+  // Another algorithm.
+  const ConfiguredTrainer ppo =
+      Configure(ConfigPath("pendulum_ppo.yaml"), SmallRun({"env.name=pendulum_constrained"}));
+  auto ppo_loop = ppo.trainer->MakeLoop();
+  EXPECT_THROW(ReadCheckpointFile(run_dir.CheckpointPath(1), ppo_loop.get()), InputError);
+  // Another number of envs.
+  const ConfiguredTrainer wider = Configure(ConfigPath("pendulum_constrained_ppo_lag.yaml"),
+                                            SmallRun({"run.iterations=1", "env.num_envs=3"}));
+  auto wider_loop = wider.trainer->MakeLoop();
+  EXPECT_THROW(ReadCheckpointFile(run_dir.CheckpointPath(1), wider_loop.get()), InputError);
+  // A truncated file.
+  const std::string path = run_dir.CheckpointPath(1);
+  const auto size = std::filesystem::file_size(path);
+  std::filesystem::resize_file(path, size / 2);
+  auto loop = trainer.trainer->MakeLoop();
+  EXPECT_THROW(ReadCheckpointFile(path, loop.get()), InputError);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace rlsf::algorithms

@@ -1,0 +1,8 @@
+rlsf_add_test(policy_gaussian_policy_test SOURCES gaussian_policy_test.cpp DEPS rlsf_policy LABELS policy)
+rlsf_add_test(policy_value_function_test SOURCES value_function_test.cpp DEPS rlsf_policy LABELS policy)
+rlsf_add_test(policy_rollout_buffer_test SOURCES rollout_buffer_test.cpp DEPS rlsf_policy LABELS policy)
+rlsf_add_test(policy_normalizer_test SOURCES normalizer_test.cpp DEPS rlsf_policy LABELS policy)
+rlsf_add_test(policy_multiplier_test SOURCES multiplier_test.cpp DEPS rlsf_policy LABELS policy)
+rlsf_add_test(policy_objectives_test SOURCES objectives_test.cpp DEPS rlsf_policy LABELS policy)
+rlsf_add_test(policy_ppo_update_test SOURCES ppo_update_test.cpp DEPS rlsf_policy LABELS policy)
+rlsf_add_test(policy_agent_test SOURCES agent_test.cpp DEPS rlsf_policy LABELS policy)
