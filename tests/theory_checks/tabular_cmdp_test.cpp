@@ -87,6 +87,7 @@ TEST(TabularCmdpTest, LpOptimumIsCertifiedAndBeatsEveryFeasibleDeterministicPoli
 }
 
 TEST(TabularCmdpTest, CertificateExposesASuboptimalOrInfeasiblePolicy) {
+  if (LpBackends().empty()) GTEST_SKIP() << "no LP backend in this build";
   Rng rng(4);
   const TabularCmdp cmdp = RandomCmdp({}, &rng);
   const double limit = MinimumCost(cmdp, cmdp.cost) + 1.0;
