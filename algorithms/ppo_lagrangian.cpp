@@ -217,7 +217,9 @@ EvaluationResult PpoLagrangianLoop::Evaluate(int episodes, bool deterministic, s
   if (episodes < 1) throw InputError("--episodes", std::to_string(episodes), "at least 1");
   const int n = std::min(episodes, config_.env.num_envs);
   EnvSlots slots(*env_, n, seed, &pool_);
+  // Evaluation leaves the learner as it was: statistics frozen, the acting noise stream restored.
   const bool was_frozen = agent_.normalizer().frozen();
+  const Rng::State noise_state = agent_.noise_rng().state();
   agent_.normalizer().set_frozen(true);
   std::vector<double> actions;
   policy::ActStep act;
@@ -239,6 +241,7 @@ EvaluationResult PpoLagrangianLoop::Evaluate(int episodes, bool deterministic, s
     slots.ClearFinishedEpisodes();
   }
   agent_.normalizer().set_frozen(was_frozen);
+  agent_.noise_rng().set_state(noise_state);
   const RolloutStatistics s = Summarize(done);
   result.episodes = s.episodes;
   result.episode_return = s.episode_return;

@@ -4,6 +4,7 @@
 // rlsf eval --run DIR --episodes N [--json] [--stochastic]          the saved policy, true cost
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <csignal>
@@ -49,7 +50,13 @@ struct EvalFlags {
 // SIGINT / SIGTERM: the first asks the loop to checkpoint and stop after the iteration in
 // progress (the handler only sets a flag); SA_RESETHAND makes a second one end the process.
 std::atomic<bool> stop_requested{false};
-extern "C" void OnStopSignal(int) { stop_requested.store(true); }
+extern "C" void OnStopSignal(int) {
+  stop_requested.store(true);
+  // write(2) is async-signal-safe; stdio is not.
+  static const char kMessage[] =
+      "\nrlsf: stopping after this iteration to write a checkpoint (again to abort)\n";
+  [[maybe_unused]] const auto written = ::write(STDERR_FILENO, kMessage, sizeof(kMessage) - 1);
+}
 
 class StopSignals {
  public:

@@ -36,8 +36,11 @@
 // runs the same Adam arithmetic (bit for bit: the same formula, the same minibatch shuffle from
 // the same AdamState) in a loop here, on the same Problem objects, without the two full-batch
 // evaluations (gradient included) Minimize makes at the start and the end for its Summary.
-// kDirect is the default because it is never slower (see bench/policy: about 1% on the reference
-// update, up to 2x on PPO with 2 minibatch epochs); both keep the update an explicit problem.
+// kDirect is the default because it is never slower (bench/policy/policy_bench --only drivers,
+// identical parameters either way: kSolver took 1.7x the time of a warm Pendulum-size update,
+// 4096 rows, 2 x 64, 2 epochs of minibatch 256; 1.28x on the reference size with 8 full-batch
+// steps; the two extra evaluations per solve are about 1% at 160 steps). Both drivers keep the
+// update an explicit problem; kSolver also gives the backend's own Summary.
 //
 // State kept between updates (checkpointed): the three AdamStates (moments, step counts,
 // minibatch streams). Workspaces are kept too, so that updates allocate only on the first call.

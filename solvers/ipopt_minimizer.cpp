@@ -219,6 +219,9 @@ class IpoptMinimizer : public Backend {
     list.SetIntegerValue("limited_memory_max_history", options.lbfgs.memory);
     list.SetStringValue("linear_solver", options.ipopt.linear_solver);
     list.SetStringValue("mu_strategy", options.ipopt.mu_strategy);
+    if (options.ipopt.linear_solver == "mumps") {
+      list.SetIntegerValue("mumps_pivot_order", options.ipopt.mumps_pivot_order);
+    }
     list.SetIntegerValue("max_iter", options.max_iterations);
     list.SetNumericValue("tol", options.gradient_tolerance);
     list.SetNumericValue("constr_viol_tol", options.constraint_tolerance);

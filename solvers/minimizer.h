@@ -98,6 +98,9 @@ struct Options {
     std::string hessian_approximation = "limited-memory";
     std::string linear_solver = "mumps";
     std::string mu_strategy = "adaptive";
+    // MUMPS's pivot order: 6 (QAMD). Ipopt's automatic choice asked for 214 GB on a 139,524-
+    // parameter policy and failed; QAMD solves it, and small problems alike.
+    int mumps_pivot_order = 6;
   } ipopt;
 };
 

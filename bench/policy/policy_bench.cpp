@@ -12,13 +12,15 @@
 //   latency   GaussianPolicy::Sample of the 3 x 256 actor on 10 observations (one thread), and
 //             policy::Agent::Act (normalise, sample, both critics) on the same batch.
 //   peak      this machine's single-precision GEMM rate (OpenBLAS sgemm n = 2048 on 1 and 2
-//             threads, Eigen on 1), measured in the same run.
+//             threads, Eigen on 1, and two concurrent Eigen products on 2 threads), measured in
+//             the same run.
 //   forms     (only when asked) the actor update by each form on the 3 x 256 actor with
 //             --forms-rows rows (5000): adam (20 steps), ceres-lbfgs, nlopt-lbfgs, ipopt and
 //             nlopt-mma (20 iterations each): time, KL, constraint, multipliers.
 //
 //   build-pol/bench/policy/policy_bench [--only update,drivers,latency,peak] [--critic-steps N]
 //                                       [--actor-steps N] [--rows N] [--threads N] [--forms-rows N]
+//                                       [--forms-solvers a,b,...]
 
 #include <algorithm>
 #include <chrono>
@@ -59,6 +61,8 @@ struct Options {
   int rows = 50000;
   int threads = 2;
   int trust_rows = 5000;
+  std::vector<std::string> forms_solvers = {"adam", "ceres-lbfgs", "nlopt-lbfgs", "ipopt",
+                                            "nlopt-mma"};
 };
 
 double Median(std::vector<double> values) {
@@ -149,13 +153,23 @@ Json GemmPeak() {
     });
   }
 #endif
+  // Two threads each multiplying their own matrices with Eigen: the aggregate rate is the 2-core
+  // GEMM throughput without any library's threading (OpenBLAS's own threads suffer most when
+  // other processes share the cores).
+  Eigen::MatrixXf a2 = Eigen::MatrixXf::Random(n, n), b2 = Eigen::MatrixXf::Random(n, n), c2(n, n);
+  variants.emplace_back("eigen_2threads_concurrent", [&] {
+    std::thread other([&] { c2.noalias() = a2 * b2; });
+    c.noalias() = a * b;
+    other.join();
+  });
   for (auto& [name, run] : variants) {
+    const double work = name == "eigen_2threads_concurrent" ? 2.0 * flop : flop;
     run();  // warm up
     std::vector<double> rates;
     for (int r = 0; r < 3; ++r) {
       Stopwatch watch;
       run();
-      rates.push_back(flop / watch.ElapsedSeconds() / 1e9);
+      rates.push_back(work / watch.ElapsedSeconds() / 1e9);
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
     result[name + "_gflops_best"] = *std::max_element(rates.begin(), rates.end());
@@ -240,7 +254,7 @@ Json ReferenceUpdate(const Options& options) {
 Json Drivers(const Options& options) {
   Json result;
   auto run = [&](const std::string& name, int obs, int act, std::vector<int> hidden, int rows,
-                 AdamSchedule schedule, int repetitions) {
+                 AdamSchedule schedule, int repetitions, bool warm) {
     Json entry;
     for (const AdamDriver driver : {AdamDriver::kSolver, AdamDriver::kDirect}) {
       std::vector<double> critic_seconds, actor_seconds;
@@ -255,6 +269,11 @@ Json Drivers(const Options& options) {
         update.target_kl = 0.0;
         update.driver = driver;
         PpoLagrangianUpdater updater(update, 5);
+        // A warm updater, as in training: the first update grows the workspaces.
+        if (warm) {
+          updater.Update(rollout.View(obs, act), UpdateContext(), &nets.actor, &nets.critic,
+                         &nets.cost_critic);
+        }
         const UpdateReport report = updater.Update(rollout.View(obs, act), UpdateContext(),
                                                    &nets.actor, &nets.critic, &nets.cost_critic);
         critic_seconds.push_back(report.critic_seconds);
@@ -270,6 +289,7 @@ Json Drivers(const Options& options) {
       entry[key + "_actor_parameter_sum"] = checksum;
     }
     entry["rows"] = rows;
+    entry["warm_updater"] = warm;
     entry["networks"] = std::to_string(hidden.size()) + " x " + std::to_string(hidden[0]);
     entry["minibatch_size"] = schedule.minibatch_size;
     entry["epochs_or_steps"] = schedule.epochs;
@@ -279,10 +299,10 @@ Json Drivers(const Options& options) {
   };
   std::fprintf(stderr, "drivers: reference size, 8 full-batch steps...\n");
   run("reference_size_8_full_batch_steps", 28, 2, {256, 256, 256}, options.rows,
-      AdamSchedule{1e-4, 8, 0, 1.0}, 1);
+      AdamSchedule{1e-4, 8, 0, 1.0}, 1, false);
   std::fprintf(stderr, "drivers: pendulum size...\n");
   run("pendulum_size_2_epochs_minibatch_256", 3, 1, {64, 64}, 4096, AdamSchedule{1e-3, 2, 256, 0.0},
-      15);
+      15, true);
   return result;
 }
 
@@ -290,9 +310,7 @@ Json Drivers(const Options& options) {
 Json Forms(const Options& options) {
   const int obs = 28, act = 2;
   Json result;
-  std::vector<std::string> solvers = {"adam", "ceres-lbfgs", "nlopt-lbfgs", "ipopt", "nlopt-mma"};
-  if (std::getenv("DBG_SOLVER")) solvers = {std::getenv("DBG_SOLVER")};
-  for (const std::string& solver : solvers) {
+  for (const std::string& solver : options.forms_solvers) {
     Networks nets = MakeNetworks(obs, act, {256, 256, 256}, ActionSquash::kTanh);
     const Rollout rollout = MakeRollout(nets.actor, options.trust_rows, 11);
     UpdateOptions update = ReferenceUpdateOptions();
@@ -302,7 +320,6 @@ Json Forms(const Options& options) {
     update.actor.epochs = 20;
     update.solver_options.max_iterations = 20;
     update.max_kl = 0.01;
-    if (std::getenv("DBG_IPOPT")) update.solver_options.ipopt.print_level = 5;
     PpoLagrangianUpdater updater(update, 5);
     UpdateContext context;
     context.lambda = 0.5;
@@ -418,6 +435,10 @@ int main(int argc, char** argv) {
       options.actor_steps = std::stoi(value());
     } else if (arg == "--rows") {
       options.rows = std::stoi(value());
+    } else if (arg == "--forms-solvers") {
+      options.forms_solvers.clear();
+      std::stringstream list(value());
+      for (std::string item; std::getline(list, item, ',');) options.forms_solvers.push_back(item);
     } else if (arg == "--forms-rows") {
       options.trust_rows = std::stoi(value());
     } else if (arg == "--threads") {
@@ -425,7 +446,8 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: %s [--only update,drivers,latency,peak] [--critic-steps N] "
-                   "[--actor-steps N] [--rows N] [--threads N] [--forms-rows N]\n",
+                   "[--actor-steps N] [--rows N] [--threads N] [--forms-rows N] "
+                   "[--forms-solvers a,b]\n",
                    argv[0]);
       return 2;
     }

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -61,6 +62,9 @@ struct ResumeCase {
   std::vector<std::string> overrides;
   std::string required_solver;  // skipped when not built in
 };
+
+// gtest prints a parameter by its bytes unless told otherwise.
+void PrintTo(const ResumeCase& c, std::ostream* out) { *out << c.name; }
 
 class ResumeTest : public ::testing::TestWithParam<ResumeCase> {};
 
