@@ -18,26 +18,17 @@
 #include <thread>
 #include <vector>
 
+#include "bench/common/bench_util.h"
 #include "bench/common/machine_peak.h"
 #include "core/timer.h"
 #include "cost_learning/fitter.h"
 
 namespace {
 
+using rlsf::bench::IntFlag;
+using rlsf::bench::Median;
+
 using namespace rlsf::cost_learning;
-
-double Median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  const std::size_t n = values.size();
-  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
-
-int IntFlag(int argc, char** argv, const char* name, int fallback) {
-  for (int i = 1; i + 1 < argc; ++i) {
-    if (std::strcmp(argv[i], name) == 0) return std::atoi(argv[i + 1]);
-  }
-  return fallback;
-}
 
 // 10^6 states of 28 features: unsafe iff a fixed linear score is high (a fifth of them).
 struct Buffers {

@@ -16,27 +16,18 @@
 #include <string>
 #include <vector>
 
+#include "bench/common/bench_util.h"
 #include "core/timer.h"
 #include "solvers/example_problems.h"
 #include "solvers/minimizer.h"
 
 namespace {
 
+using rlsf::bench::IntFlag;
+using rlsf::bench::Median;
+
 using rlsf::solvers::CallbackResult;
 using rlsf::solvers::IterationInfo;
-
-double Median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  const std::size_t n = values.size();
-  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
-
-int IntFlag(int argc, char** argv, const char* name, int fallback) {
-  for (int i = 1; i + 1 < argc; ++i) {
-    if (std::strcmp(argv[i], name) == 0) return std::atoi(argv[i + 1]);
-  }
-  return fallback;
-}
 
 }  // namespace
 
