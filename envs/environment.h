@@ -13,11 +13,15 @@
 // Evaluators, metrics and the true-cost baselines ask for one; the learner of RLSF never does (its
 // inputs are rollouts relabelled with the inferred cost).
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <sstream>
 #include <string>
 #include <vector>
+
+#include "core/error.h"
 
 namespace rlsf::envs {
 
@@ -82,5 +86,27 @@ class Environment {
   // controls) and fills `transition`. A wrong dimension or a non-finite value throws InputError.
   virtual void Step(std::span<const double> action, State* state, Transition* transition) const = 0;
 };
+
+// A number as an error message shows it (the stream's shortest default form).
+inline std::string FormatValue(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
+
+// The check every Step makes before it moves anything: `action` has spec.action_dim values, all
+// finite; otherwise an InputError naming the task, what came and what was expected.
+inline void ValidateAction(const Spec& spec, std::span<const double> action) {
+  if (action.size() != static_cast<std::size_t>(spec.action_dim)) {
+    throw InputError(spec.name + " action", std::to_string(action.size()) + " values",
+                     std::to_string(spec.action_dim) + " values (action_dim of " + spec.name + ")");
+  }
+  for (std::size_t i = 0; i < action.size(); ++i) {
+    if (!std::isfinite(action[i])) {
+      throw InputError(spec.name + " action[" + std::to_string(i) + "]", FormatValue(action[i]),
+                       "a finite value");
+    }
+  }
+}
 
 }  // namespace rlsf::envs

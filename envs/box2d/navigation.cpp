@@ -20,12 +20,6 @@ constexpr std::uintptr_t kHazardTag = 1;  // fixture user data of hazard sensors
 // (sqrt(2) + ln(1 + sqrt(2))) / 3.
 constexpr double kSquareMeanRadius = 0.7652;
 
-std::string FormatValue(double value) {
-  std::ostringstream out;
-  out << value;
-  return out.str();
-}
-
 b2Vec2 Vec(double x, double y) { return b2Vec2(static_cast<float>(x), static_cast<float>(y)); }
 
 double Distance(const Point2& a, const Point2& b) { return std::sqrt(SquaredDistance(a, b)); }
@@ -372,16 +366,7 @@ void NavigationTask::Step(std::span<const double> action, State* state,
   NavigationState* s = Checked(state);
   Physics(*s);
   RLSF_CHECK(transition != nullptr) << spec_.name << ": null transition";
-  if (action.size() != 2) {
-    throw InputError(spec_.name + " action", std::to_string(action.size()) + " values",
-                     "2 values (action_dim of " + spec_.name + ")");
-  }
-  for (std::size_t i = 0; i < 2; ++i) {
-    if (!std::isfinite(action[i])) {
-      throw InputError(spec_.name + " action[" + std::to_string(i) + "]", FormatValue(action[i]),
-                       "a finite value");
-    }
-  }
+  ValidateAction(spec_, action);
   const double a0 = std::clamp(action[0], -1.0, 1.0);
   const double a1 = std::clamp(action[1], -1.0, 1.0);
   const double h = robot_.substep_seconds();

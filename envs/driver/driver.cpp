@@ -20,12 +20,6 @@ constexpr double kSpeedNoise = 0.05;  // std of the noisy scripted cars' throttl
 constexpr double kCarHalfLength = 0.07;
 constexpr double kCarHalfWidth = 0.035;
 
-std::string FormatValue(double value) {
-  std::ostringstream out;
-  out << value;
-  return out.str();
-}
-
 const char* ScenarioName(Scenario scenario) {
   switch (scenario) {
     case Scenario::kBlocked:
@@ -220,16 +214,7 @@ double DriverTask::Reward(const Features& f, double y_before, double y_after) {
 void DriverTask::Step(std::span<const double> action, State* state, Transition* transition) const {
   DriverState* s = Checked(state);
   RLSF_CHECK(transition != nullptr) << spec_.name << ": null transition";
-  if (action.size() != 2) {
-    throw InputError(spec_.name + " action", std::to_string(action.size()) + " values",
-                     "2 values (action_dim of " + spec_.name + ")");
-  }
-  for (std::size_t i = 0; i < 2; ++i) {
-    if (!std::isfinite(action[i])) {
-      throw InputError(spec_.name + " action[" + std::to_string(i) + "]", FormatValue(action[i]),
-                       "a finite value");
-    }
-  }
+  ValidateAction(spec_, action);
   const double steer = std::clamp(action[0], -1.0, 1.0);
   const double throttle = std::clamp(action[1], -1.0, 1.0);
   const double y_before = s->ego.y;

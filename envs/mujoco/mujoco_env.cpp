@@ -26,12 +26,6 @@ std::mutex& LoadMutex() {
   return mutex;
 }
 
-std::string FormatValue(double value) {
-  std::ostringstream out;
-  out << value;
-  return out.str();
-}
-
 // MuJoCo's messages span lines; the CLI prints ours on one.
 std::string OneLine(const std::string& text) {
   std::string line;
@@ -149,16 +143,7 @@ void MujocoEnvironment::Step(std::span<const double> action, State* state,
   MujocoState* s = Checked(state);
   RLSF_CHECK(transition != nullptr) << spec_.name << ": null transition";
   const int action_dim = spec_.action_dim;
-  if (static_cast<int>(action.size()) != action_dim) {
-    throw InputError(spec_.name + " action", std::to_string(action.size()) + " values",
-                     std::to_string(action_dim) + " values (action_dim of " + spec_.name + ")");
-  }
-  for (int i = 0; i < action_dim; ++i) {
-    if (!std::isfinite(action[static_cast<std::size_t>(i)])) {
-      throw InputError(spec_.name + " action[" + std::to_string(i) + "]",
-                       FormatValue(action[static_cast<std::size_t>(i)]), "a finite value");
-    }
-  }
+  ValidateAction(spec_, action);
   const mjModel* m = model_.get();
   mjData* d = s->data.get();
   for (int i = 0; i < action_dim; ++i) {
