@@ -7,18 +7,7 @@ set -euo pipefail
 rlsf=$1
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-fail() { echo "cli_test: $*" >&2; exit 1; }
-
-# json_check FILE PYTHON_EXPRESSION: the expression, over the parsed JSON `r`, must be true.
-json_check() {
-  python3 - "$1" "$2" <<'PY' || fail "$(basename "$1"): $2"
-import json, sys
-r = json.load(open(sys.argv[1]))
-ok = eval(sys.argv[2])
-print(sys.argv[2], "->", ok)
-sys.exit(0 if ok else 1)
-PY
-}
+source "$(dirname "${BASH_SOURCE[0]}")/../testing/cli_helpers.sh"
 
 # All seven checks at their defaults; exit 0 although the noise check reports 'broken'.
 start=$(date +%s)
