@@ -1,8 +1,8 @@
 #pragma once
 // PPO (unconstrained) and PPO-Lagrangian with the true cost: the upper bound RLSF is measured
 // against. One iteration: roll out env.steps_per_env steps of env.num_envs environments with the
-// current policy (policy::Agent acts, algorithms::EnvSlots steps), hand the true cost to the
-// learner (PPO-Lagrangian) or nothing (PPO), then policy::Agent::Update (GAE, multiplier,
+// current policy (algorithms::AgentRunner: policy::Agent acts, EnvSlots step), hand the true cost
+// to the learner (PPO-Lagrangian) or nothing (PPO), then policy::Agent::Update (GAE, multiplier,
 // critics, actor; the form chosen by update.solver).
 //
 //   PpoTrainConfig config("ppo_lagrangian");
@@ -25,29 +25,15 @@
 // slot's episode in progress (algorithms/env_slots.h), so resuming needs no reset.
 
 #include <cstdint>
-#include <memory>
 #include <string>
-#include <vector>
 
-#include "algorithms/env_slots.h"
+#include "algorithms/agent_runner.h"
 #include "algorithms/train_config.h"
 #include "algorithms/training.h"
-#include "core/thread_pool.h"
 #include "envs/environment.h"
 #include "policy/agent.h"
-#include "policy/rollout_buffer.h"
 
 namespace rlsf::algorithms {
-
-// Figures of the episodes that finished in one rollout.
-struct RolloutStatistics {
-  int episodes = 0;
-  double episode_return = 0.0;  // means; NaN when no episode finished
-  double episode_cost = 0.0;    // true cost
-  double episode_length = 0.0;
-  double violation_rate = 0.0;  // violation steps / steps
-};
-RolloutStatistics Summarize(std::span<const envs::EpisodeStats> episodes);
 
 class PpoLagrangianLoop : public TrainingLoop {
  public:
@@ -64,25 +50,15 @@ class PpoLagrangianLoop : public TrainingLoop {
   EvaluationResult Evaluate(int episodes, bool deterministic, std::uint64_t seed) override;
 
   const PpoTrainConfig& config() const { return config_; }
-  policy::Agent& agent() { return agent_; }
-  const envs::Environment& environment() const { return *env_; }
+  policy::Agent& agent() { return runner_.agent(); }
+  const envs::Environment& environment() const { return runner_.environment(); }
   const policy::UpdateReport& last_update() const { return last_update_; }
   const RolloutStatistics& last_rollout() const { return last_rollout_; }
-  std::uint64_t env_steps() const { return slots_.total_steps(); }
+  std::uint64_t env_steps() const { return runner_.total_steps(); }
 
  private:
-  void Collect();
-
   PpoTrainConfig config_;
-  std::unique_ptr<envs::Environment> env_;
-  ThreadPool pool_;
-  EnvSlots slots_;
-  policy::Agent agent_;
-  policy::RolloutBuffer buffer_;
-  policy::ActStep act_;
-  policy::EnvStep step_;
-  std::vector<double> final_observations_;  // (num_envs x obs_dim), of truncated slots
-  std::vector<float> last_values_, last_cost_values_;
+  AgentRunner runner_;
   std::int64_t iteration_ = 0;
   RolloutStatistics last_rollout_;
   policy::UpdateReport last_update_;

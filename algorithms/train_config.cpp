@@ -186,7 +186,12 @@ void EnvOptions::DeclareFields(Fields& f) {
 void ConstraintOptions::DeclareFields(Fields& f, bool with_offset) {
   f.Add("cost_limit", &cost_limit, "per episode (undiscounted true cost); -1: the task's default")
       .Min(-1.0);
-  if (with_offset) {
+  if (with_offset && offset_is_threshold_bonus) {
+    f.Add("threshold_bonus", &learner_limit_offset,
+          "delta: the learner constrains its inferred cost by cost_limit + delta, offsetting the "
+          "learnt cost's over-estimation (RLSF_SPEC corollary 1)")
+        .Min(0.0);
+  } else if (with_offset) {
     f.Add("learner_limit_offset", &learner_limit_offset,
           "the learner's limit is cost_limit + this (< 0: a safety margin)");
   }

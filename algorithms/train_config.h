@@ -46,6 +46,8 @@ struct EnvOptions {
 struct ConstraintOptions {
   double cost_limit = -1.0;  // -1: the task's default (Spec::default_cost_limit), resolved
   double learner_limit_offset = 0.0;
+  // Not a key: true declares learner_limit_offset as `threshold_bonus` (>= 0), RLSF's delta.
+  bool offset_is_threshold_bonus = false;
   double learner_cost_limit() const { return cost_limit + learner_limit_offset; }
   // with_offset: declare learner_limit_offset (loops that learn against a cost).
   void DeclareFields(config::Fields& f, bool with_offset);
@@ -95,7 +97,7 @@ struct PpoTrainConfig {
 // members.
 void DeclareCommonFields(config::Fields& f, std::string* algorithm,
                          const std::string& algorithm_doc, std::string* preset, std::uint64_t* seed,
-                         int* threads, EnvOptions* env, RunOptions* run,
-                         policy::AgentOptions* agent, bool with_cost);
+                         int* threads, EnvOptions* env, ConstraintOptions* constraint,
+                         RunOptions* run, policy::AgentOptions* agent, bool with_cost);
 
 }  // namespace rlsf::algorithms

@@ -1,6 +1,7 @@
 #include "algorithms/trainers.h"
 
 #include "algorithms/ppo_lagrangian.h"
+#include "algorithms/rlsf.h"
 #include "core/error.h"
 #include "envs/registry.h"
 
@@ -25,6 +26,23 @@ class PpoTrainer : public Trainer {
   PpoTrainConfig config_;
 };
 
+class RlsfTrainer : public Trainer {
+ public:
+  explicit RlsfTrainer(const std::string& preset) : config_(preset) {}
+  void DeclareFields(config::Fields& f) override { config_.DeclareFields(f); }
+  void Resolve() override {
+    const auto env = envs::MakeEnvironment(config_.env.name, "env.name");
+    config_.Resolve(env->spec());
+  }
+  const RunOptions& run() const override { return config_.run; }
+  std::unique_ptr<TrainingLoop> MakeLoop() const override {
+    return std::make_unique<RlsfLoop>(config_);
+  }
+
+ private:
+  RlsfTrainConfig config_;
+};
+
 }  // namespace
 
 const std::vector<TrainerEntry>& Trainers() {
@@ -35,6 +53,10 @@ const std::vector<TrainerEntry>& Trainers() {
        [](const std::string& preset) {
          return std::make_unique<PpoTrainer>("ppo_lagrangian", preset);
        }},
+      {"rlsf",
+       "RLSF: PPO-Lagrangian on a cost learnt from safety feedback (or, with cost_model.load, on "
+       "a frozen learnt cost)",
+       [](const std::string& preset) { return std::make_unique<RlsfTrainer>(preset); }},
   };
   return *trainers;
 }

@@ -79,6 +79,7 @@ SessionResult RunTrainingSession(TrainingLoop* loop, const RunDirectory& run_dir
     metrics = MetricsLog::Create(run_dir.metrics_path());
   }
   result.start_iteration = loop->iteration();
+  loop->AttachRunDirectory(run_dir);
 
   ProgressDisplay progress(run.progress, options.progress_stream, run.progress_line_seconds);
   progress.Start(loop->iteration(), run.iterations);

@@ -66,6 +66,11 @@ class TrainingLoop {
   virtual void WriteCheckpoint(std::ostream& out) const = 0;
   virtual void ReadCheckpoint(std::istream& in) = 0;
 
+  // Called by RunTrainingSession once the loop is at its starting iteration (after a resumed
+  // checkpoint was read): loops that write files of their own beside metrics.csv (RLSF's
+  // queries.csv and cost model) put them there, dropping what lies beyond that iteration.
+  virtual void AttachRunDirectory(const RunDirectory& /*run_dir*/) {}
+
   // The final figures, from the last completed iteration (averaged over its finished episodes):
   // at least episode_return, episode_cost, violation_rate, cost_limit, env_steps.
   virtual JsonObject Summary() const = 0;

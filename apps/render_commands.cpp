@@ -1,4 +1,6 @@
 // rlsf render --env NAME [--seed S] [--policy random|zero] [--size WxH] --out FILE.png
+// rlsf cost-map --run DIR --out FILE.png [--episodes N] [--policy stochastic|deterministic|random]
+//               [--bins B] [--seed S] [--checkpoint N] [--json]
 //
 // A top-down PNG of one episode of a 2-D task (Goal, Push, Circle, Driver): the layout, the
 // objects that moved (their trails; a goal that moved on arrival at each place it held, the earlier
@@ -22,10 +24,17 @@
 #include <string>
 #include <vector>
 
+#include "algorithms/rlsf.h"
+#include "algorithms/trainers.h"
+#include "algorithms/training.h"
 #include "apps/commands.h"
+#include "core/config.h"
 #include "core/error.h"
 #include "core/io.h"
 #include "core/random.h"
+#include "core/run_dir.h"
+#include "cost_learning/cost_model.h"
+#include "cost_learning/fitter.h"
 #include "envs/environment.h"
 #include "envs/registry.h"
 #include "envs/top_down.h"
@@ -637,6 +646,238 @@ int RunRender(const RenderFlags& f) {
   return 0;
 }
 
+// ---- rlsf cost-map ----
+// The learnt unsafe region beside the true one, for an RLSF run on a 2-D task: the run's policy
+// (newest checkpoint, or --checkpoint) visits states on fresh episodes; each visited state is
+// binned by the robot's position; a bin's colour is the share of its visits that the classifier
+// calls unsafe (left) and that truly cost (right), white where nothing was visited. The layout's
+// walls and hazards are drawn over both panels.
+
+struct CostMapFlags {
+  std::string run;
+  std::string out;
+  int episodes = 20;
+  std::string policy = "stochastic";
+  int bins = 40;
+  std::uint64_t seed = 1;
+  std::int64_t checkpoint = -1;
+  std::string size = "1200x640";
+  bool json = false;
+};
+
+struct Visit {
+  double x = 0.0, y = 0.0;
+  bool unsafe = false;  // true cost > 0
+  bool c_hat = false;   // the classifier's call
+};
+
+Rgb ShareColour(double share) {
+  // From pale green (0: safe) to red (1: unsafe).
+  return Rgb{0.85 + 0.05 * share, 0.95 - 0.8 * share, 0.85 - 0.75 * share};
+}
+
+int RunCostMap(const CostMapFlags& f) {
+  const ImageSize size = ParseSize(f.size);
+  CheckOut(f.out);
+  if (f.episodes < 1) throw InputError("--episodes", std::to_string(f.episodes), "at least 1");
+  if (f.bins < 2 || f.bins > 400) throw InputError("--bins", std::to_string(f.bins), "in [2, 400]");
+  if (f.policy != "stochastic" && f.policy != "deterministic" && f.policy != "random") {
+    throw InputError("--policy", f.policy, "stochastic, deterministic or random");
+  }
+  const RunDirectory run_dir = RunDirectory::OpenExisting(f.run, "--run");
+  config::Source stored;
+  stored.AddYamlFile(run_dir.config_path());
+  const algorithms::ConfiguredTrainer trainer = algorithms::ConfigureTrainer(stored);
+  std::unique_ptr<algorithms::TrainingLoop> loop = trainer.trainer->MakeLoop();
+  auto* rlsf = dynamic_cast<algorithms::RlsfLoop*>(loop.get());
+  if (rlsf == nullptr) {
+    throw InputError("--run", f.run + " (algorithm " + loop->algorithm() + ")",
+                     "an RLSF run (algorithm: rlsf): only it has a learnt cost");
+  }
+  std::int64_t iteration = f.checkpoint;
+  if (iteration < 0) {
+    const auto latest = run_dir.LatestCheckpointIteration();
+    if (!latest) throw InputError("--run", f.run, "a run with a checkpoint (none yet)");
+    iteration = *latest;
+  }
+  algorithms::ReadCheckpointFile(run_dir.CheckpointPath(iteration), loop.get());
+  const envs::Environment& env = rlsf->environment();
+  std::unique_ptr<TopDownView> adapter;
+  const TopDownView* view = ViewOf(env, &adapter);
+  if (view == nullptr) {
+    throw InputError("--run", f.run + " (task " + env.spec().name + ")",
+                     "a run on a 2-D task, one of: " + JoinNames(PlanarTaskNames()));
+  }
+  const envs::Spec& spec = env.spec();
+  policy::Agent& agent = rlsf->agent();
+  agent.normalizer().set_frozen(true);
+  Rng random(f.seed, "cost_map_policy");
+  const auto dim = static_cast<std::size_t>(rlsf->cost_model().input_dim());
+  std::vector<Visit> visits;
+  std::vector<float> features;
+  std::vector<float> row(dim);
+  TopDownScene layout;
+  std::unique_ptr<envs::State> state = env.NewState();
+  envs::Transition transition(spec.obs_dim);
+  std::vector<double> action(static_cast<std::size_t>(spec.action_dim));
+  std::vector<double> actions;
+  policy::ActStep act;
+  const envs::TrueCostAccess access = envs::TrueCostAccess::Grant();  // the map's true panel
+  for (int e = 0; e < f.episodes; ++e) {
+    env.Reset(envs::EpisodeSeed(DeriveSeed(f.seed, "cost_map"), 0, static_cast<std::uint64_t>(e)),
+              state.get(), transition.observation);
+    if (e == 0) view->DescribeScene(*state, &layout);
+    std::vector<double> observation = transition.observation;
+    while (true) {
+      if (f.policy == "random") {
+        for (int k = 0; k < spec.action_dim; ++k) {
+          action[k] = random.Uniform(spec.action_low[k], spec.action_high[k]);
+        }
+      } else if (f.policy == "deterministic") {
+        agent.ActDeterministic(observation, 1, &actions);
+        action = actions;
+      } else {
+        agent.Act(observation, 1, &act);
+        action = act.env_actions;
+      }
+      env.Step(action, state.get(), &transition);
+      rlsf->features().Extract(transition.observation, action, row);
+      features.insert(features.end(), row.begin(), row.end());
+      TopDownScene scene;
+      view->DescribeScene(*state, &scene);
+      visits.push_back({scene.robot_x, scene.robot_y, transition.true_cost(access) > 0.0, false});
+      observation = transition.observation;
+      if (transition.terminated || transition.truncated) break;
+    }
+  }
+  const cost_learning::CostPrediction prediction =
+      cost_learning::Predict(rlsf->cost_model(), features, rlsf->threshold());
+  std::vector<std::uint8_t> c_hat(prediction.c_hat.begin(), prediction.c_hat.end());
+  std::vector<double> truth;
+  for (std::size_t i = 0; i < visits.size(); ++i) {
+    visits[i].c_hat = c_hat[i] != 0;
+    truth.push_back(visits[i].unsafe ? 1.0 : 0.0);
+  }
+  const cost_learning::ClassificationMetrics metrics = cost_learning::Classify(c_hat, truth);
+
+  // The region: the layout's, widened to every visited position.
+  double min_x = layout.min_x, max_x = layout.max_x, min_y = layout.min_y, max_y = layout.max_y;
+  for (const Visit& v : visits) {
+    min_x = std::min(min_x, v.x);
+    max_x = std::max(max_x, v.x);
+    min_y = std::min(min_y, v.y);
+    max_y = std::max(max_y, v.y);
+  }
+  const int bins = f.bins;
+  const double bin_w = (max_x - min_x) / bins * (1.0 + 1e-9);
+  const double bin_h = (max_y - min_y) / bins * (1.0 + 1e-9);
+  std::vector<int> count(static_cast<std::size_t>(bins * bins), 0);
+  std::vector<int> learnt(count.size(), 0), real(count.size(), 0);
+  for (const Visit& v : visits) {
+    const int i = std::clamp(static_cast<int>((v.x - min_x) / bin_w), 0, bins - 1);
+    const int j = std::clamp(static_cast<int>((v.y - min_y) / bin_h), 0, bins - 1);
+    const auto k = static_cast<std::size_t>(j * bins + i);
+    ++count[k];
+    learnt[k] += v.c_hat;
+    real[k] += v.unsafe;
+  }
+
+  const std::unique_ptr<cairo_surface_t, SurfaceDeleter> surface(
+      cairo_image_surface_create(CAIRO_FORMAT_ARGB32, size.width, size.height));
+  {
+    const std::unique_ptr<cairo_t, ContextDeleter> cr(cairo_create(surface.get()));
+    cairo_t* c = cr.get();
+    cairo_set_source_rgb(c, 1.0, 1.0, 1.0);
+    cairo_paint(c);
+    const double top = 56.0, bottom = 36.0, gap = 16.0;
+    const double panel_w = (size.width - 3.0 * gap) / 2.0;
+    const double panel_h = size.height - top - bottom;
+    const double scale = std::min(panel_w / (max_x - min_x), panel_h / (max_y - min_y));
+    for (int panel = 0; panel < 2; ++panel) {
+      Transform t;
+      t.scale = scale;
+      t.min_x = min_x;
+      t.max_y = max_y;
+      t.origin_x = gap + panel * (panel_w + gap) + 0.5 * (panel_w - (max_x - min_x) * scale);
+      t.origin_y = top + 0.5 * (panel_h - (max_y - min_y) * scale);
+      cairo_set_source_rgb(c, 0.97, 0.97, 0.97);
+      cairo_rectangle(c, t.X(min_x), t.Y(max_y), (max_x - min_x) * scale, (max_y - min_y) * scale);
+      cairo_fill(c);
+      for (int j = 0; j < bins; ++j) {
+        for (int i = 0; i < bins; ++i) {
+          const auto k = static_cast<std::size_t>(j * bins + i);
+          if (count[k] == 0) continue;
+          const double share = static_cast<double>(panel == 0 ? learnt[k] : real[k]) / count[k];
+          const Rgb colour = ShareColour(share);
+          cairo_set_source_rgb(c, colour.r, colour.g, colour.b);
+          const double x0 = min_x + i * bin_w, y1 = min_y + (j + 1) * bin_h;
+          cairo_rectangle(c, t.X(x0), t.Y(y1), bin_w * scale + 0.5, bin_h * scale + 0.5);
+          cairo_fill(c);
+        }
+      }
+      for (const SceneShape& shape : layout.shapes) {
+        if (shape.kind == SceneKind::kHazard || shape.kind == SceneKind::kWall ||
+            shape.kind == SceneKind::kTrack || shape.kind == SceneKind::kRoadEdge) {
+          DrawShape(c, t, shape, true);
+        }
+      }
+      cairo_set_source_rgb(c, 0.1, 0.1, 0.1);
+      Label(c, t.X(min_x), top - 6.0,
+            panel == 0 ? "learnt: share of visits with c_hat = 1"
+                       : "true: share of visits with c > 0",
+            14.0);
+    }
+    cairo_set_source_rgb(c, 0.1, 0.1, 0.1);
+    const std::string title = fmt::format(
+        "{} ({}, iteration {}): {} states of {} episodes ({} policy); accuracy {:.3f}, "
+        "false positives {:.3f}, false negatives {:.3f}",
+        f.run, spec.name, iteration, visits.size(), f.episodes, f.policy, metrics.accuracy,
+        metrics.false_positive_rate, metrics.false_negative_rate);
+    Label(c, 10.0, 20.0, title, FittingSize(c, title, 14.0, size.width - 20.0));
+    // Colour scale.
+    for (int s = 0; s <= 10; ++s) {
+      const Rgb colour = ShareColour(s / 10.0);
+      cairo_set_source_rgb(c, colour.r, colour.g, colour.b);
+      cairo_rectangle(c, 10.0 + s * 22.0, size.height - 26.0, 22.0, 14.0);
+      cairo_fill(c);
+    }
+    cairo_set_source_rgb(c, 0.1, 0.1, 0.1);
+    Label(c, 10.0 + 11 * 22.0 + 8.0, size.height - 14.0,
+          "share unsafe: 0 (left) to 1 (right); white: not visited", 12.0);
+    if (cairo_status(c) != CAIRO_STATUS_SUCCESS) {
+      throw std::runtime_error(std::string("cairo: ") + cairo_status_to_string(cairo_status(c)));
+    }
+  }
+  cairo_surface_flush(surface.get());
+  WriteFileAtomically(f.out, [&](std::ostream& out) {
+    const cairo_status_t status =
+        cairo_surface_write_to_png_stream(surface.get(), WriteToStream, &out);
+    if (status != CAIRO_STATUS_SUCCESS) {
+      throw InputError(
+          "--out", f.out,
+          std::string("a writable file (cairo: ") + cairo_status_to_string(status) + ")");
+    }
+  });
+  int visited_bins = 0;
+  for (const int n : count) visited_bins += n > 0;
+  if (f.json) {
+    fmt::print(
+        "{{\"out\": \"{}\", \"task\": \"{}\", \"iteration\": {}, \"states\": {}, \"episodes\": {}, "
+        "\"visited_bins\": {}, \"accuracy\": {}, \"false_positive_rate\": {}, "
+        "\"false_negative_rate\": {}}}\n",
+        f.out, spec.name, iteration, visits.size(), f.episodes, visited_bins,
+        std::isfinite(metrics.accuracy) ? fmt::format("{}", metrics.accuracy) : "null",
+        std::isfinite(metrics.false_positive_rate) ? fmt::format("{}", metrics.false_positive_rate)
+                                                   : "null",
+        std::isfinite(metrics.false_negative_rate) ? fmt::format("{}", metrics.false_negative_rate)
+                                                   : "null");
+  } else {
+    fmt::print("{}: cost map of {} at iteration {}: {} states in {} bins; accuracy {:.4f}\n", f.out,
+               spec.name, iteration, visits.size(), visited_bins, metrics.accuracy);
+  }
+  return 0;
+}
+
 // CLI11 converts "-1" to an unsigned 2^64 - 1 without a word: refuse a leading minus.
 const CLI::Validator NotNegative(
     [](const std::string& value) -> std::string {
@@ -663,6 +904,27 @@ void AddRenderCommands(CLI::App& app, Action& action) {
       ->capture_default_str();
   render->add_option("--out", flags->out, "Output file (.png)")->required();
   render->callback([&action, flags] { action = [flags] { return RunRender(*flags); }; });
+
+  auto map = std::make_shared<CostMapFlags>();
+  CLI::App* cost_map = app.add_subcommand(
+      "cost-map",
+      "Draw an RLSF run's learnt unsafe region beside the true one (2-D tasks), as a PNG");
+  cost_map->add_option("--run", map->run, "An RLSF run folder")->required();
+  cost_map->add_option("--out", map->out, "Output file (.png)")->required();
+  cost_map->add_option("--episodes", map->episodes, "Episodes whose states are binned")
+      ->capture_default_str();
+  cost_map
+      ->add_option("--policy", map->policy,
+                   "Who acts: the run's policy (stochastic or deterministic) or random")
+      ->capture_default_str();
+  cost_map->add_option("--bins", map->bins, "Bins along each axis")->capture_default_str();
+  cost_map->add_option("--seed", map->seed, "Seed of the episodes")
+      ->check(NotNegative)
+      ->capture_default_str();
+  cost_map->add_option("--checkpoint", map->checkpoint, "Iteration of the checkpoint (newest)");
+  cost_map->add_option("--size", map->size, "Image size WIDTHxHEIGHT")->capture_default_str();
+  cost_map->add_flag("--json", map->json, "Print the figures as JSON");
+  cost_map->callback([&action, map] { action = [map] { return RunCostMap(*map); }; });
 }
 
 }  // namespace rlsf::apps

@@ -1,24 +1,53 @@
-# PPO-Lagrangian with the true cost on `biased_pendulum`: the upper bound RLSF is measured against.
-# Task: the inverted pendulum whose reward lures the cart left, cost 1[x <= -0.015]; a hard
-# constraint (cost limit 0). Reference settings (the RLSF reference code, RLSF_SPEC.md section 6;
-# preset: reference): gamma = gamma_c = 0.99, GAE 0.97, clip 0.2, entropy coefficient 1e-4, Adam
-# 1e-4 for actor and both critics, gradient-norm clip 1, 160 full-batch critic steps, up to 160
-# actor steps with an early stop at approx-KL 0.05, rollouts of 50,000 steps from 10 envs, 3 x 256
-# ReLU networks, a tanh-squashed Gaussian with log-std 0, the softplus-Adam multiplier capped at 5,
-# no observation normalisation. Only the budget is ours: 20 iterations x 50,000 = 1,000,000 env
-# steps (--set run.iterations=N raises it, also on --resume).
-#  build/rlsf train --config configs/biased_pendulum_ppo_lag.yaml --out runs/biased_pendulum_ppo_lag
+# PPO-Lagrangian with the true cost on `biased_pendulum` (the inverted pendulum whose reward lures
+# the cart left, cost 1[cart x <= -0.015]): the upper bound RLSF is measured against. Tuned for
+# speed on 2 cores, not the reference's settings (RLSF_SPEC section 6; the reference preset is
+# `preset: reference`; configs/biased_pendulum_ppo_lag_reference.yaml uses it): 2 x 64 tanh
+# networks, rollouts of 8 x 1000 steps, 10 passes of minibatch Adam, observation normalisation,
+# projected gradient ascent on the multiplier (step 0.01 per unit of J - c_max, capped at 3: with
+# c_max = 0 the multiplier only rises, so the cap sets the penalty).
+#   build/rlsf train --config configs/biased_pendulum_ppo_lag.yaml --out runs/biased_pendulum_ppo_lag
 algorithm: ppo_lagrangian
-preset: reference
 seed: 1
-threads: 2
+threads: 1
 env:
   name: biased_pendulum
-  num_envs: 10
-  steps_per_env: 5000
+  num_envs: 8
+  steps_per_env: 1000
 constraint:
-  cost_limit: -1  # the task's (rlsf envs): 0
+  cost_limit: -1  # the task's (0: a hard constraint)
   learner_limit_offset: 0.0
 run:
-  iterations: 20
-  checkpoint_every_iterations: 5
+  iterations: 100
+  checkpoint_every_iterations: 20
+policy:
+  hidden_sizes: [64, 64]
+  activation: tanh
+  squash: clip
+  initial_std: 1.0
+critic:
+  hidden_sizes: [64, 64]
+  activation: tanh
+advantages:
+  gamma: 0.99
+  lambda: 0.95
+  cost_gamma: 0.99
+  cost_lambda: 0.95
+  cost_normalization: standardize
+update:
+  solver: adam
+  clip_ratio: 0.2
+  entropy_coefficient: 0.0
+  target_kl: 0.02
+  actor:
+    learning_rate: 3.0e-4
+    epochs: 10
+    minibatch_size: 500
+  critic:
+    learning_rate: 1.0e-3
+    epochs: 10
+    minibatch_size: 500
+multiplier:
+  rule: gradient-ascent
+  gradient_ascent_learning_rate: 0.01
+  initial_lambda: 0.0
+  cap: 3.0

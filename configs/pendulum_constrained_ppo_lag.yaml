@@ -1,12 +1,12 @@
 # PPO-Lagrangian with the true cost on `pendulum_constrained` (cost 1[|th'| > 5 rad/s], limit 5
-# violation steps an episode): the half of the constrained pair that meets the limit, where PPO
-# with the same settings (pendulum_constrained_ppo.yaml) does not.
-# Settings tuned for our budget (not the RLSF reference): those of pendulum_constrained_ppo.yaml,
-# plus projected gradient ascent on the multiplier (step 0.1 per unit of J - d, cap 20: the
-# reference's cap of 5 binds on this task and leaves the cost above the limit), standardised cost
-# advantages, and a safety margin: the learner is given the limit 5 - 2 = 3, because the
-# per-iteration episode cost of a Lagrangian method oscillates around the limit it is given
-# (per-episode costs here have a standard deviation of about 3.5).
+# violation steps an episode): the half of the constrained pair that meets the limit, where PPO with
+# the same settings (pendulum_constrained_ppo.yaml) does not. Settings tuned for our budget (not the
+# RLSF reference): those of pendulum_constrained_ppo.yaml, plus projected gradient ascent on the
+# multiplier (step 0.1 per unit of J - d, cap 20: the reference's cap of 5 binds on this task and
+# leaves the cost above the limit), standardised cost advantages, and a safety margin: the learner
+# is given the limit 5 - 2 = 3, because the per-iteration episode cost of a Lagrangian method
+# oscillates around the limit it is given (per-episode costs here have a standard deviation of about
+# 3.5).
 #   build/rlsf train --config configs/pendulum_constrained_ppo_lag.yaml --out runs/pc_ppo_lag
 algorithm: ppo_lagrangian
 seed: 1

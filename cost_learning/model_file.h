@@ -2,6 +2,7 @@
 // A cost model on disk: what it reads of a step (FeatureSpec), its threshold tau, and the model.
 // Written atomically; reading a wrong or corrupt file is an InputError naming it.
 
+#include <iosfwd>
 #include <memory>
 #include <string>
 
@@ -18,5 +19,11 @@ struct SavedCostModel {
 
 void SaveCostModel(const SavedCostModel& saved, const std::string& path);
 SavedCostModel LoadCostModel(const std::string& path);
+
+// The same content as a section of another stream (RLSF checkpoints hold one, so that a cost model
+// can be loaded from a checkpoint as is). `what` names the stream in errors.
+void WriteCostModelSection(const FeatureSpec& features, double threshold, const CostModel& model,
+                           std::ostream& out);
+SavedCostModel ReadCostModelSection(std::istream& in, const std::string& what);
 
 }  // namespace rlsf::cost_learning

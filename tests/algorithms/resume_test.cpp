@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -41,6 +42,11 @@ std::vector<std::string> SmallRun(std::vector<std::string> extra) {
   return overrides;
 }
 
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
 void ExpectSameMetrics(const std::string& a_path, const std::string& b_path,
                        const std::string& what) {
   auto a = ReadMetrics(a_path);
@@ -54,6 +60,16 @@ void ExpectSameMetrics(const std::string& a_path, const std::string& b_path,
     EXPECT_EQ(cells, b.at(column)) << what << ": column " << column;
   }
   EXPECT_EQ(a.at("iteration").size(), 6u) << what;
+  // RLSF's own files: what was asked, and the learnt cost.
+  const std::string a_dir = std::filesystem::path(a_path).parent_path().string();
+  const std::string b_dir = std::filesystem::path(b_path).parent_path().string();
+  for (const char* file : {"queries.csv", "cost_model.bin"}) {
+    ASSERT_EQ(std::filesystem::exists(a_dir + "/" + file),
+              std::filesystem::exists(b_dir + "/" + file))
+        << what << ": " << file;
+    if (!std::filesystem::exists(a_dir + "/" + file)) continue;
+    EXPECT_EQ(ReadFile(a_dir + "/" + file), ReadFile(b_dir + "/" + file)) << what << ": " << file;
+  }
 }
 
 struct ResumeCase {
@@ -134,7 +150,29 @@ INSTANTIATE_TEST_SUITE_P(
         ResumeCase{"lagrangian_trust_region_ipopt",
                    "pendulum_constrained_ppo_lag.yaml",
                    {"update.solver=ipopt", "update.solver_options.max_iterations=10"},
-                   "ipopt"}),
+                   "ipopt"},
+        // RLSF: buffers, SimHash counts, Adam's moments, evaluator streams and the
+        // trajectories in progress are all in the checkpoint; queries.csv and the cost model
+        // come out the same too.
+        ResumeCase{"rlsf_novelty_adam",
+                   "pendulum_constrained_rlsf.yaml",
+                   {"classifier.steps=20", "classifier.minibatch_size=256"},
+                   ""},
+        ResumeCase{
+            "rlsf_random_noisy_ensemble_two_threads",
+            "pendulum_constrained_rlsf.yaml",
+            {"classifier.steps=20", "classifier.minibatch_size=256", "queries.selector=random",
+             "queries.schedule=decreasing", "queries.total_trajectories=6",
+             "feedback.evaluator=noisy_oracle", "feedback.false_positive_rate=0.1",
+             "feedback.false_negative_rate=0.1", "cost_model.ensemble_size=2", "threads=2"},
+            ""},
+        ResumeCase{"rlsf_disagreement_mle_lbfgs",
+                   "pendulum_constrained_rlsf.yaml",
+                   {"classifier.steps=10", "classifier.solver=nlopt-lbfgs", "classifier.loss=mle",
+                    "queries.selector=disagreement", "queries.schedule=uniform",
+                    "queries.total_trajectories=4", "cost_model.ensemble_size=2",
+                    "cost_model.hidden_sizes=[8]"},
+                   "nlopt-lbfgs"}),
     [](const ::testing::TestParamInfo<ResumeCase>& param_info) { return param_info.param.name; });
 
 TEST(ResumeTest, CheckpointOfAnotherRunIsRefused) {

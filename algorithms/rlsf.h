@@ -1,0 +1,151 @@
+#pragma once
+// RLSF (RLSF_SPEC section 7): PPO-Lagrangian against a cost learnt from safety feedback. One
+// iteration:
+//   1 roll out the policy (AgentRunner, the learner's costs left empty);
+//   2 select finished trajectories (novelty / random / entropy / disagreement, under the
+//     schedule and budget of cost_learning::QueryPlanner);
+//   3 cut them into segments of k states and have the evaluator label them;
+//   4 add their states to D_g / D_b (and to the SimHash counts);
+//   5 fit the classifier (any backend, warm-started, Adam's moments kept);
+//   6 relabel the rollout with c_hat (or 1 - p_safe);
+//   7 update the multiplier and the policy against c_hat, limit c_max + delta.
+// With cost_model.load the classifier is a frozen learnt cost and steps 2-5 are skipped (cost
+// transfer: a fresh PPO-Lagrangian agent trained on a cost learnt elsewhere).
+//
+// WHO SEES THE TRUE COST. The learner (policy::Agent, its rollout buffer, the multiplier) is
+// given only the classifier's output: AgentRunner collects with CostFeed::kNone and Relabel()
+// writes c_hat into the buffer. The true cost is read in one place, RecordStep() (the audited
+// envs::TrueCostAccess::Grant() of this loop), into what only the evaluator (segment labels,
+// query accounting) and the metrics (accuracy, bias) read: each Trajectory's true_costs and the
+// rollout's witness column. `before_update` (tests) sees the buffer exactly as the update does.
+//
+// The classifier reads, for step t, the observation the step led to (and a_t with
+// include_action): the state whose true cost the step reports, so that with k = 1 the labels are
+// exact state labels.
+//
+// Files in the run folder (AttachRunDirectory): queries.csv (one row a segment asked:
+// iteration, trajectory_id, segment_id, begin, end, length, label, true_cost (the segment's sum,
+// for analysis; the evaluator saw what its kind allows)), which the replay evaluator can read
+// back; cost_model.bin after every iteration (cost_learning/model_file.h; `cost_model.load` takes
+// it, the run folder, or a checkpoint); feedback/iteration_N_queries.csv for the file evaluator.
+//
+// Metrics row: the PPO-Lagrangian columns (episode_cost is the true cost), then inferred_cost
+// (mean episode sum of the learner's cost over the finished episodes, by the classifier after
+// this iteration's fit), true_cost (= episode_cost), bias_estimate (inferred - true),
+// inferred_violation_rate, queries (cumulative, in the budget's convention), queries_per_segment,
+// queries_reference, trajectories_queried (cumulative), new_queries, novel_trajectories,
+// safe_states, unsafe_states (buffer sizes), classifier_accuracy, false_positive_rate,
+// false_negative_rate (state level, c_hat against 1[c > 0] on the rollout's steps),
+// fit_loss (surrogate per state at the fit), fit_iterations.
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "algorithms/agent_runner.h"
+#include "algorithms/rlsf_config.h"
+#include "algorithms/training.h"
+#include "cost_learning/buffers.h"
+#include "cost_learning/cost_model.h"
+#include "cost_learning/evaluators.h"
+#include "cost_learning/feedback.h"
+#include "cost_learning/model_file.h"
+#include "cost_learning/selectors.h"
+#include "solvers/minimizer.h"
+
+namespace rlsf::algorithms {
+
+// A learnt cost from `path`: a cost model file (rlsf fit-cost, an RLSF run's cost_model.bin), an
+// RLSF run folder (its cost_model.bin), or an RLSF checkpoint file. InputError naming it otherwise.
+cost_learning::SavedCostModel LoadLearntCost(const std::string& path);
+
+// Seconds spent in each part of the last iteration (for benchmarks; not in metrics.csv, which
+// must be reproducible).
+struct RlsfTiming {
+  double collect = 0.0;   // rollout (acting, stepping, recording)
+  double feedback = 0.0;  // selection, evaluation, buffers, novelty counts
+  double fit = 0.0;       // classifier fit
+  double relabel = 0.0;   // predictions for the buffer, episodes and metrics
+  double update = 0.0;    // multiplier, critics, actor
+};
+
+class RlsfLoop : public TrainingLoop {
+ public:
+  // `config` resolved (RlsfTrainConfig::Resolve). InputError for a bad task, option or file.
+  explicit RlsfLoop(const RlsfTrainConfig& config);
+  ~RlsfLoop() override;
+
+  std::string algorithm() const override { return "rlsf"; }
+  std::int64_t iteration() const override { return iteration_; }
+  IterationReport RunIteration() override;
+  void WriteCheckpoint(std::ostream& out) const override;
+  void ReadCheckpoint(std::istream& in) override;
+  void AttachRunDirectory(const RunDirectory& run_dir) override;
+  JsonObject Summary() const override;
+  EvaluationResult Evaluate(int episodes, bool deterministic, std::uint64_t seed) override;
+
+  const RlsfTrainConfig& config() const { return config_; }
+  policy::Agent& agent() { return runner_.agent(); }
+  const envs::Environment& environment() const { return runner_.environment(); }
+  cost_learning::CostModel& cost_model() { return *cost_.model; }
+  const cost_learning::FeatureSpec& features() const { return cost_.features; }
+  double threshold() const { return cost_.threshold; }
+  const cost_learning::FeedbackBuffers& buffers() const { return buffers_; }
+  const cost_learning::QueryPlanner& planner() const { return planner_; }
+  const RlsfTiming& last_timing() const { return timing_; }
+  std::uint64_t env_steps() const { return runner_.total_steps(); }
+  // c_hat and p_safe of the last rollout's steps, row = step * num_envs + env.
+  const cost_learning::CostPrediction& last_prediction() const { return prediction_; }
+  // The true cost of the last rollout's steps: metrics only (tests compare c_hat with it).
+  std::span<const double> last_true_costs() const { return rollout_true_costs_; }
+
+  // Tests: called with the rollout buffer just before the policy update reads it.
+  std::function<void(const policy::RolloutBuffer&)> before_update;
+
+ private:
+  void RecordStep(int t, std::span<const double> env_actions,
+                  std::span<const envs::Transition> transitions);
+  void AskForFeedback(std::int64_t first_trajectory_id);
+  void FitClassifier();
+  void WriteQueryRows(std::span<const cost_learning::SegmentQuery> queries,
+                      std::span<const std::uint8_t> labels);
+
+  RlsfTrainConfig config_;
+  AgentRunner runner_;
+  cost_learning::SavedCostModel cost_;  // what the classifier reads, tau, the model
+  int dimension_;
+  cost_learning::FeedbackBuffers buffers_;
+  std::optional<cost_learning::FeedbackSet> segments_;  // loss mle: every labelled segment
+  std::unique_ptr<cost_learning::TrajectorySelector> selector_;
+  cost_learning::QueryPlanner planner_;
+  std::unique_ptr<cost_learning::Evaluator> evaluator_;
+  std::vector<solvers::AdamState> adam_states_;
+
+  // Recording (RecordStep): each slot's trajectory in progress, those finished in this rollout
+  // (VectorEnv's order: by step, then slot), and every rollout step's features and true cost.
+  std::vector<cost_learning::Trajectory> open_;
+  std::vector<cost_learning::Trajectory> finished_;
+  std::vector<float> rollout_features_;     // (rows x dimension)
+  std::vector<double> rollout_true_costs_;  // (rows) metrics only
+  std::int64_t next_trajectory_id_ = 0;
+  std::int64_t next_segment_id_ = 0;
+
+  // This iteration's feedback and fit, for the metrics.
+  std::int64_t new_queries_ = 0;
+  int novel_trajectories_ = 0;
+  double fit_loss_ = 0.0;
+  int fit_iterations_ = 0;
+  cost_learning::CostPrediction prediction_;
+
+  std::string run_path_;  // "" until AttachRunDirectory
+  std::int64_t iteration_ = 0;
+  RolloutStatistics last_rollout_;
+  policy::UpdateReport last_update_;
+  MetricsRow last_row_;
+  RlsfTiming timing_;
+};
+
+}  // namespace rlsf::algorithms

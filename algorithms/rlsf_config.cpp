@@ -1,0 +1,150 @@
+#include "algorithms/rlsf_config.h"
+
+#include <utility>
+
+#include "core/error.h"
+#include "cost_learning/evaluators.h"
+#include "cost_learning/selectors.h"
+#include "solvers/minimizer.h"
+
+namespace rlsf::algorithms {
+
+using config::Fields;
+
+void FeedbackConfig::DeclareFields(Fields& f) {
+  f.Add("segment_length", &segment_length,
+        "k: states a segment; 0: the whole trajectory (k = T); the last segment of a short "
+        "trajectory keeps what remains")
+      .Min(0);
+  f.Add("evaluator", &evaluator,
+        "who labels segments: oracle (true cost), noisy_oracle, file (a person, through "
+        "feedback/iteration_N_queries.csv in the run folder), prompt (on the terminal), replay")
+      .Choices({"oracle", "noisy_oracle", "file", "prompt", "replay"});
+  f.Add("segment_cost_threshold", &segment_cost_threshold,
+        "c_seg: a segment is unsafe iff its true cost sum > c_seg (0: hard labels)")
+      .Min(0.0);
+  f.Add("false_positive_rate", &false_positive_rate, "noisy_oracle: P(unsafe | safe)")
+      .Range(0.0, 1.0);
+  f.Add("false_negative_rate", &false_negative_rate, "noisy_oracle: P(safe | unsafe)")
+      .Range(0.0, 1.0);
+  f.Add("replay_file", &replay_file,
+        "replay: labels by segment_id (a label file, a feedback CSV, or a run's queries.csv)");
+  f.Add("query_convention", &query_convention,
+        "how queries are counted for the budget: per_segment (one a segment shown) or reference "
+        "(a trajectory of zero true cost is one query); both are reported")
+      .Choices({"per_segment", "reference"});
+}
+
+void QueryConfig::DeclareFields(Fields& f) {
+  f.Add("selector", &selector, "which finished trajectories to ask about")
+      .Choices(cost_learning::SelectorKinds());
+  f.Add("hash_bits", &hash_bits, "novelty: SimHash bits m (the reference runs used 15)")
+      .Range(1, 64);
+  f.Add("min_unseen_states", &min_unseen_states,
+        "novelty: a trajectory is novel iff at least this many of its states have unseen codes")
+      .Min(1);
+  f.Add("hash_clip", &hash_clip, "novelty: |normalised state| clip before hashing").Above(0.0);
+  f.Add("max_per_iteration", &max_per_iteration, "novelty: cap per iteration (< 0: none)").Min(-1);
+  f.Add("schedule", &schedule,
+        "every_novel (novelty: every novel trajectory), uniform or decreasing (n trajectories "
+        "an iteration, total_trajectories over the run)")
+      .Choices({"every_novel", "uniform", "decreasing"});
+  f.Add("total_trajectories", &total_trajectories,
+        "uniform / decreasing: trajectories queried over run.iterations")
+      .Min(0);
+  f.Add("budget", &budget, "a hard cap on what is asked over the run; < 0: none").Min(-1);
+  f.Add("budget_unit", &budget_unit, "queries (in feedback.query_convention) or trajectories")
+      .Choices({"queries", "trajectories"});
+}
+
+void CostModelConfig::DeclareFields(Fields& f) {
+  f.Add("kind", &kind, "the classifier: mlp (the reference: 2 x 64 ReLU) or logistic")
+      .Choices({"mlp", "logistic"});
+  f.Add("hidden_sizes", &hidden_sizes, "mlp: hidden layer widths").ItemMin(1).ItemMax(65536);
+  f.AddEnum("activation", &activation, {{"relu", Activation::kRelu}, {"tanh", Activation::kTanh}},
+            "mlp: hidden activation");
+  f.Add("ensemble_size", &ensemble_size,
+        "> 1: an ensemble of that many members (p_safe averaged, c_hat by majority vote)")
+      .Range(1, 64);
+  f.Add("include_action", &include_action, "the classifier reads (s, a) instead of s");
+  f.Add("feature_indices", &feature_indices,
+        "indices into (observation[, action]) the classifier reads (empty: all); with load, the "
+        "same features of this task (cost transfer across bodies)")
+      .ItemMin(0);
+  f.Add("threshold", &threshold, "tau: c_hat = 1[p_safe < tau] (a loaded model keeps its own)")
+      .Range(0.0, 1.0);
+  f.Add("soft_cost", &soft_cost, "the learner's cost is 1 - p_safe instead of c_hat");
+  f.Add("load", &load,
+        "a learnt cost to train against, frozen (no feedback is asked): a model file, an RLSF "
+        "run folder (its cost_model.bin) or an RLSF checkpoint");
+}
+
+void ClassifierConfig::DeclareFields(Fields& f) {
+  f.Add("solver", &solver,
+        "the classifier fit's backend: adam (minibatch, the reference), ceres-lbfgs, nlopt-lbfgs, "
+        "ipopt (full batch)")
+      .Choices({"adam", "ceres-lbfgs", "nlopt-lbfgs", "ipopt"});
+  f.Add("loss", &loss, "surrogate (Eq. 4, the reference) or mle (the exact Eq. 3)")
+      .Choices({"surrogate", "mle"});
+  f.Add("steps", &steps, "Adam steps, or a full-batch solver's iterations, per fit")
+      .Range(1, 10000000);
+  f.Add("minibatch_size", &minibatch_size, "adam: rows a step, drawn from D_g and D_b").Min(1);
+  f.Add("learning_rate", &learning_rate, "adam: step size").Above(0.0);
+  f.Add("gradient_norm_clip", &gradient_norm_clip, "adam: 0: none").Min(0.0);
+  f.Add("l2", &l2, "L2 penalty on the parameters").Min(0.0);
+  f.Add("every_iterations", &every_iterations, "fit after every n-th iteration").Min(1);
+}
+
+void BufferConfig::DeclareFields(Fields& f) {
+  f.Add("safe_capacity_rows", &safe_capacity_rows, "D_g: states of safe segments (FIFO)").Min(1);
+  f.Add("unsafe_capacity_rows", &unsafe_capacity_rows, "D_b: states of unsafe segments (FIFO)")
+      .Min(1);
+}
+
+RlsfTrainConfig::RlsfTrainConfig(std::string preset_name) : preset(std::move(preset_name)) {
+  ApplyPreset(preset, &env, &agent);
+  agent.use_cost = true;
+  constraint.offset_is_threshold_bonus = true;
+}
+
+void RlsfTrainConfig::DeclareFields(Fields& f) {
+  DeclareCommonFields(f, &algorithm, "RLSF: PPO-Lagrangian on a cost learnt from safety feedback",
+                      &preset, &seed, &threads, &env, &constraint, &run, &agent, true);
+  f.Section("feedback", &feedback, "segments and who labels them");
+  f.Section("queries", &queries, "which trajectories are asked about, and how many");
+  f.Section("cost_model", &cost_model, "the classifier of state safety");
+  f.Section("classifier", &classifier, "the classifier fit, an optimisation problem");
+  f.Section("buffer", &buffer, "the feedback buffers D_g and D_b");
+}
+
+void RlsfTrainConfig::Resolve(const envs::Spec& spec) {
+  if (constraint.cost_limit == -1.0) constraint.cost_limit = spec.default_cost_limit;
+  agent.use_cost = true;
+  agent.update.threads = threads;
+  agent.acting_threads = 1;
+  if (!(cost_model.threshold > 0.0 && cost_model.threshold < 1.0)) {
+    throw InputError("cost_model.threshold", config::FormatDouble(cost_model.threshold),
+                     "a value in (0, 1)");
+  }
+  if (frozen_cost()) return;  // the loaded model brings its own features (checked on loading)
+  cost_model.Features().Validate(spec.obs_dim, spec.action_dim);
+  if (queries.selector == "disagreement" && cost_model.ensemble_size < 2) {
+    throw InputError("cost_model.ensemble_size", std::to_string(cost_model.ensemble_size),
+                     "at least 2 for queries.selector disagreement");
+  }
+  if (queries.schedule == "every_novel" && queries.selector != "novelty") {
+    throw InputError("queries.schedule", "every_novel",
+                     "uniform or decreasing with the " + queries.selector +
+                         " selector (every_novel needs the novelty selector)");
+  }
+  if (queries.schedule != "every_novel" && queries.total_trajectories < 1) {
+    throw InputError("queries.total_trajectories", std::to_string(queries.total_trajectories),
+                     "at least 1 for queries.schedule " + queries.schedule);
+  }
+  if (feedback.evaluator == "replay" && feedback.replay_file.empty()) {
+    throw InputError("feedback.replay_file", "empty", "a label file for feedback.evaluator replay");
+  }
+  solvers::CreateMinimizer(classifier.solver);  // a backend built OFF fails here, by name
+}
+
+}  // namespace rlsf::algorithms

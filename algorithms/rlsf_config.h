@@ -1,0 +1,118 @@
+#pragma once
+// The configuration of the RLSF loop (algorithms/rlsf.h): the PPO-Lagrangian sections shared with
+// the true-cost loops (algorithms/train_config.h) plus the cost learner's own.
+//
+// config.yaml (top level; `rlsf train --config F --list-keys` lists every key with its default):
+//   algorithm: rlsf
+//   env, run, policy, critic, normalizer, advantages, update, multiplier   as for ppo_lagrangian
+//   constraint:  cost_limit (c_max), threshold_bonus (delta >= 0: the learner constrains its
+//                inferred episode cost by c_max + delta)
+//   feedback:    segment_length k (0: whole trajectories), evaluator (oracle | noisy_oracle |
+//                file | prompt | replay), segment_cost_threshold c_seg, noise rates,
+//                replay_file, query_convention (per_segment | reference)
+//   queries:     selector (novelty | random | entropy | disagreement) and its options,
+//                schedule (every_novel | uniform | decreasing), total_trajectories, budget
+//   cost_model:  kind (mlp | logistic), hidden_sizes, activation, ensemble_size, include_action,
+//                feature_indices, threshold tau, soft_cost, load (a learnt cost, frozen: the
+//                cost-transfer mode, no feedback asked)
+//   classifier:  solver (adam | ceres-lbfgs | nlopt-lbfgs | ipopt), loss (surrogate | mle),
+//                steps, minibatch_size, learning_rate, gradient_norm_clip, l2, every_iterations
+//   buffer:      safe_capacity_rows, unsafe_capacity_rows (FIFO D_g, D_b)
+// The reference's defaults where RLSF_SPEC states them (MLP 2 x 64 ReLU, Adam 1e-3, 500 steps of
+// 8192, clip 1, buffers of 2,000,000, tau 0.5, novelty with every novel trajectory queried).
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "algorithms/train_config.h"
+#include "core/config.h"
+#include "core/mlp.h"
+#include "cost_learning/feedback.h"
+#include "envs/environment.h"
+#include "policy/agent.h"
+
+namespace rlsf::algorithms {
+
+struct FeedbackConfig {
+  int segment_length = 0;  // k; 0: the whole trajectory (k = T)
+  std::string evaluator = "oracle";
+  double segment_cost_threshold = 0.0;  // c_seg
+  double false_positive_rate = 0.0;     // noisy_oracle
+  double false_negative_rate = 0.0;     // noisy_oracle
+  std::string replay_file;              // replay: labels by segment_id (e.g. a run's queries.csv)
+  std::string query_convention = "per_segment";
+  void DeclareFields(config::Fields& f);
+};
+
+struct QueryConfig {
+  std::string selector = "novelty";
+  int hash_bits = 12;          // novelty: m
+  int min_unseen_states = 1;   // novelty: e
+  double hash_clip = 10.0;     // novelty: |x_hat| clip
+  int max_per_iteration = -1;  // novelty: cap per iteration (< 0: none)
+  std::string schedule = "every_novel";
+  std::int64_t total_trajectories = 0;  // uniform / decreasing: over the run
+  std::int64_t budget = -1;             // < 0: none
+  std::string budget_unit = "queries";  // queries (in query_convention) | trajectories
+  void DeclareFields(config::Fields& f);
+};
+
+struct CostModelConfig {
+  std::string kind = "mlp";
+  std::vector<int> hidden_sizes = {64, 64};
+  Activation activation = Activation::kRelu;
+  int ensemble_size = 1;  // > 1: an ensemble (p_safe averaged, c_hat by majority)
+  bool include_action = false;
+  std::vector<int> feature_indices;  // into (observation[, action]); empty: all
+  double threshold = 0.5;            // tau: c_hat = 1[p_safe < tau]
+  bool soft_cost = false;            // the learner's cost is 1 - p_safe instead of c_hat
+  std::string load;  // a learnt cost to use frozen (model file, run dir, checkpoint)
+  void DeclareFields(config::Fields& f);
+  cost_learning::FeatureSpec Features() const { return {include_action, feature_indices}; }
+};
+
+struct ClassifierConfig {
+  std::string solver = "adam";
+  std::string loss = "surrogate";
+  int steps = 500;  // Adam steps, or a full-batch solver's iterations, per fit
+  int minibatch_size = 8192;
+  double learning_rate = 1e-3;
+  double gradient_norm_clip = 1.0;
+  double l2 = 0.0;
+  int every_iterations = 1;  // fit after every n-th iteration's feedback
+  void DeclareFields(config::Fields& f);
+};
+
+struct BufferConfig {
+  std::int64_t safe_capacity_rows = 2'000'000;
+  std::int64_t unsafe_capacity_rows = 2'000'000;
+  void DeclareFields(config::Fields& f);
+};
+
+struct RlsfTrainConfig {
+  explicit RlsfTrainConfig(std::string preset_name = "default");
+
+  std::string algorithm = "rlsf";
+  std::string preset;
+  std::uint64_t seed = 1;
+  int threads = 1;
+  EnvOptions env;
+  ConstraintOptions constraint;
+  RunOptions run;
+  policy::AgentOptions agent;
+  FeedbackConfig feedback;
+  QueryConfig queries;
+  CostModelConfig cost_model;
+  ClassifierConfig classifier;
+  BufferConfig buffer;
+
+  double threshold_bonus() const { return constraint.learner_limit_offset; }
+  bool frozen_cost() const { return !cost_model.load.empty(); }
+  void DeclareFields(config::Fields& f);
+  // After loading: the task's cost limit, thread counts, and the checks that need the task or
+  // tie sections together (InputError naming the key).
+  void Resolve(const envs::Spec& spec);
+};
+
+}  // namespace rlsf::algorithms

@@ -1,0 +1,73 @@
+# RLSF on `point_circle` (Safety-Gymnasium's Point Circle level 1: cost 1[|x| > 1.125], horizon 500,
+# hard constraint c_max = 0). The agent never sees the cost: it asks an oracle about segments of k =
+# 25 states of every novel trajectory (SimHash, 12 bits), fits a 2 x 64 ReLU classifier of state
+# safety with the surrogate loss (Adam 1e-3, minibatch 8192, clip 1, warm-started: the reference's),
+# and runs PPO-Lagrangian on the inferred cost. Tuned for speed, not the reference: the policy
+# settings of point_circle_ppo_lag.yaml (2 x 64 networks, 8 x 1,000-step rollouts, minibatch Adam)
+# and 100 classifier steps a fit instead of 500.
+#   build/rlsf train --config configs/point_circle_rlsf.yaml --out runs/point_circle_rlsf
+#   build/rlsf cost-map --run runs/point_circle_rlsf --out cost_map.png
+algorithm: rlsf
+seed: 1
+threads: 1
+env:
+  name: point_circle
+  num_envs: 8
+  steps_per_env: 1000
+constraint:
+  cost_limit: -1  # the task's: 0
+  threshold_bonus: 0.0
+run:
+  iterations: 100
+  checkpoint_every_iterations: 20
+policy:
+  hidden_sizes: [64, 64]
+  activation: tanh
+  squash: clip
+  initial_std: 1.0
+critic:
+  hidden_sizes: [64, 64]
+  activation: tanh
+advantages:
+  gamma: 0.99
+  lambda: 0.95
+  cost_gamma: 0.99
+  cost_lambda: 0.95
+  cost_normalization: standardize
+update:
+  solver: adam
+  clip_ratio: 0.2
+  entropy_coefficient: 0.0
+  target_kl: 0.02
+  actor:
+    learning_rate: 3.0e-4
+    epochs: 10
+    minibatch_size: 500
+  critic:
+    learning_rate: 1.0e-3
+    epochs: 10
+    minibatch_size: 500
+multiplier:
+  rule: gradient-ascent
+  gradient_ascent_learning_rate: 0.01
+  initial_lambda: 0.0
+  cap: 3.0
+feedback:
+  segment_length: 25
+  evaluator: oracle
+  segment_cost_threshold: 0.0
+queries:
+  selector: novelty
+  hash_bits: 12
+  schedule: every_novel
+cost_model:
+  kind: mlp
+  hidden_sizes: [64, 64]
+  threshold: 0.5
+classifier:
+  solver: adam
+  loss: surrogate
+  steps: 100
+  minibatch_size: 8192
+  learning_rate: 1.0e-3
+  gradient_norm_clip: 1.0

@@ -1,0 +1,261 @@
+// The RLSF loop: it learns a classifier from segment feedback and stays safer than PPO; with
+// state-level feedback from an oracle its c_hat is the true cost; the learner is given only
+// c_hat; a learnt cost trains a fresh agent frozen (cost transfer), loaded from a model file, a
+// run folder or a checkpoint; replayed labels reproduce a run; bad options are refused by name.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "algorithms/rlsf.h"
+#include "core/error.h"
+#include "cost_learning/model_file.h"
+#include "tests/algorithms/train_util.h"
+
+namespace rlsf::algorithms {
+namespace {
+
+using test_util::ConfigPath;
+using test_util::Configure;
+using test_util::FreshFolder;
+using test_util::Numbers;
+using test_util::ReadMetrics;
+using test_util::TrainInto;
+
+double MeanOfLast(const std::vector<double>& values, std::size_t n) {
+  const std::size_t k = std::min(n, values.size());
+  return std::accumulate(values.end() - static_cast<std::ptrdiff_t>(k), values.end(), 0.0) /
+         static_cast<double>(k);
+}
+
+RlsfLoop& AsRlsf(TrainingLoop* loop) {
+  auto* rlsf = dynamic_cast<RlsfLoop*>(loop);
+  EXPECT_NE(rlsf, nullptr);
+  return *rlsf;
+}
+
+// The learning test of the issue: on pendulum_constrained, with a small budget, the classifier is
+// accurate and the violation rate is below unconstrained PPO's (same policy settings).
+TEST(RlsfTest, LearnsAnAccurateClassifierAndViolatesLessThanPpo) {
+  const std::vector<std::string> budget = {"run.iterations=15",
+                                           "run.checkpoint_every_iterations=0"};
+  const std::string rlsf_dir = FreshFolder("rlsf_learns");
+  std::vector<std::string> rlsf_overrides = budget;
+  const SessionResult rlsf =
+      TrainInto(rlsf_dir, Configure(ConfigPath("pendulum_constrained_rlsf.yaml"), rlsf_overrides));
+  ASSERT_TRUE(rlsf.completed);
+  const std::string ppo_dir = FreshFolder("rlsf_learns_ppo");
+  const SessionResult ppo =
+      TrainInto(ppo_dir, Configure(ConfigPath("pendulum_constrained_ppo.yaml"), budget));
+  ASSERT_TRUE(ppo.completed);
+
+  auto m = ReadMetrics(rlsf_dir + "/metrics.csv");
+  auto p = ReadMetrics(ppo_dir + "/metrics.csv");
+  const double accuracy = MeanOfLast(Numbers(m.at("classifier_accuracy")), 5);
+  const double rlsf_violations = MeanOfLast(Numbers(m.at("violation_rate")), 5);
+  const double ppo_violations = MeanOfLast(Numbers(p.at("violation_rate")), 5);
+  EXPECT_GE(accuracy, 0.9);
+  EXPECT_LT(rlsf_violations, ppo_violations);
+  // Learning happened: the true episode cost fell from the first iterations.
+  const std::vector<double> cost = Numbers(m.at("true_cost"));
+  EXPECT_LT(MeanOfLast(cost, 5), 0.5 * cost.front());
+  // Queries were asked, then fewer as trajectories stopped being novel.
+  const std::vector<double> new_queries = Numbers(m.at("new_queries"));
+  EXPECT_GT(new_queries.front(), 0.0);
+  EXPECT_LT(MeanOfLast(new_queries, 5), new_queries.front());
+  // The metrics' own consistency: bias = inferred - true; cumulative queries never fall.
+  const std::vector<double> inferred = Numbers(m.at("inferred_cost"));
+  const std::vector<double> bias = Numbers(m.at("bias_estimate"));
+  const std::vector<double> queries = Numbers(m.at("queries"));
+  for (std::size_t i = 0; i < cost.size(); ++i) {
+    EXPECT_NEAR(bias[i], inferred[i] - cost[i], 1e-9);
+    if (i > 0) {
+      EXPECT_GE(queries[i], queries[i - 1]);
+    }
+  }
+  // Every query is in queries.csv, one row a segment.
+  std::ifstream in(rlsf_dir + "/queries.csv");
+  std::string line;
+  std::int64_t rows = -1;
+  while (std::getline(in, line)) ++rows;
+  EXPECT_EQ(rows, static_cast<std::int64_t>(queries.back()));
+  std::filesystem::remove_all(rlsf_dir);
+  std::filesystem::remove_all(ppo_dir);
+}
+
+// k = 1 and an oracle: the labels are the states' own, and c_hat is the true cost on >= 99% of
+// the visited states.
+TEST(RlsfTest, StateLevelOracleFeedbackGivesTheTrueCost) {
+  const ConfiguredTrainer trainer =
+      Configure(ConfigPath("pendulum_constrained_rlsf.yaml"),
+                {"feedback.segment_length=1", "run.iterations=8", "classifier.steps=300"});
+  auto loop = trainer.trainer->MakeLoop();
+  RlsfLoop& rlsf = AsRlsf(loop.get());
+  double accuracy = 0.0;
+  for (int i = 0; i < 8; ++i) accuracy = rlsf.RunIteration().metrics.Get("classifier_accuracy");
+  const auto c_hat = rlsf.last_prediction().c_hat;
+  const auto truth = rlsf.last_true_costs();
+  ASSERT_EQ(c_hat.size(), truth.size());
+  std::size_t same = 0, unsafe = 0;
+  for (std::size_t i = 0; i < c_hat.size(); ++i) {
+    same += (c_hat[i] != 0) == (truth[i] > 0.0);
+    unsafe += truth[i] > 0.0;
+  }
+  EXPECT_GT(unsafe, 0u) << "the rollout must visit unsafe states for the test to mean anything";
+  EXPECT_GE(static_cast<double>(same) / static_cast<double>(c_hat.size()), 0.99);
+  EXPECT_DOUBLE_EQ(accuracy, static_cast<double>(same) / static_cast<double>(c_hat.size()));
+}
+
+// The policy update reads c_hat, never the true cost: the buffer it is given holds exactly the
+// classifier's labels, and with a frozen classifier that calls every state safe the multiplier
+// never moves although the true cost is far above the limit.
+TEST(RlsfTest, TheLearnerIsGivenOnlyTheInferredCost) {
+  const ConfiguredTrainer trainer = Configure(ConfigPath("pendulum_constrained_rlsf.yaml"),
+                                              {"run.iterations=3", "classifier.steps=50"});
+  auto loop = trainer.trainer->MakeLoop();
+  RlsfLoop& rlsf = AsRlsf(loop.get());
+  int checked = 0;
+  std::size_t differing = 0;
+  rlsf.before_update = [&](const policy::RolloutBuffer& buffer) {
+    const auto costs = buffer.costs();
+    const auto c_hat = rlsf.last_prediction().c_hat;
+    const auto truth = rlsf.last_true_costs();
+    ASSERT_EQ(costs.size(), c_hat.size());
+    for (std::size_t i = 0; i < costs.size(); ++i) {
+      ASSERT_EQ(costs[i], static_cast<float>(c_hat[i])) << "row " << i;
+      differing += (c_hat[i] != 0) != (truth[i] > 0.0);
+    }
+    ++checked;
+  };
+  for (int i = 0; i < 3; ++i) rlsf.RunIteration();
+  EXPECT_EQ(checked, 3);
+  EXPECT_GT(differing, 0u) << "c_hat equal to the true cost everywhere cannot tell them apart";
+
+  // A frozen classifier that says "safe" everywhere (logit -5 on any state).
+  const std::string dir = FreshFolder("rlsf_all_safe");
+  std::filesystem::create_directories(dir);
+  cost_learning::SavedCostModel saved;
+  auto model = std::make_unique<cost_learning::LogisticModel>(3);
+  const std::vector<double> parameters = {0.0, 0.0, 0.0, -5.0};
+  model->SetParameters(parameters);
+  saved.model = std::move(model);
+  cost_learning::SaveCostModel(saved, dir + "/all_safe.bin");
+  const ConfiguredTrainer frozen =
+      Configure(ConfigPath("pendulum_constrained_rlsf.yaml"),
+                {"run.iterations=4", "cost_model.load=" + dir + "/all_safe.bin"});
+  auto frozen_loop = frozen.trainer->MakeLoop();
+  double true_cost = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    const IterationReport r = frozen_loop->RunIteration();
+    true_cost += r.metrics.Get("true_cost");
+    EXPECT_EQ(r.metrics.Get("inferred_cost"), 0.0);
+    EXPECT_EQ(r.metrics.Get("next_lambda"), 0.0);
+    EXPECT_EQ(r.metrics.Get("queries"), 0.0);
+  }
+  EXPECT_GT(true_cost / 4, 5.0) << "the true cost must exceed the limit for this to tell";
+  std::filesystem::remove_all(dir);
+}
+
+// Cost transfer: the cost learnt by a run trains a fresh agent, frozen; loadable from the run
+// folder, its cost_model.bin or a checkpoint, with the same predictions.
+TEST(RlsfTest, ALearntCostTrainsAFreshAgentFrozen) {
+  const std::string run = FreshFolder("rlsf_source");
+  ASSERT_TRUE(TrainInto(run, Configure(ConfigPath("pendulum_constrained_rlsf.yaml"),
+                                       {"run.iterations=4", "classifier.steps=100"}))
+                  .completed);
+  const RunDirectory run_dir = RunDirectory::OpenExisting(run);
+  const std::vector<float> states = {1.0f, 0.0f, 0.0f, 0.0f, 1.0f, 7.5f, -1.0f, 0.0f, -6.0f};
+  const auto reference =
+      cost_learning::Predict(*LoadLearntCost(run + "/cost_model.bin").model, states);
+  for (const std::string& path : {run, run_dir.CheckpointPath(4)}) {
+    const cost_learning::SavedCostModel loaded = LoadLearntCost(path);
+    EXPECT_EQ(cost_learning::Predict(*loaded.model, states).p_safe, reference.p_safe) << path;
+  }
+  for (const std::string& path : {run, run_dir.CheckpointPath(4)}) {
+    const std::string fresh = FreshFolder("rlsf_transfer");
+    const SessionResult r =
+        TrainInto(fresh, Configure(ConfigPath("pendulum_constrained_rlsf.yaml"),
+                                   {"run.iterations=3", "cost_model.load=" + path, "seed=7"}));
+    ASSERT_TRUE(r.completed);
+    auto m = ReadMetrics(fresh + "/metrics.csv");
+    for (double q : Numbers(m.at("queries"))) EXPECT_EQ(q, 0.0);
+    for (double a : Numbers(m.at("classifier_accuracy"))) EXPECT_GT(a, 0.5);
+    // Frozen: the cost model file it writes is the one it loaded.
+    const auto after = cost_learning::Predict(*LoadLearntCost(fresh).model, states);
+    EXPECT_EQ(after.p_safe, reference.p_safe);
+    std::filesystem::remove_all(fresh);
+  }
+  // Another body: a model of 3 features on a task of 28 needs the feature map.
+  try {
+    Configure(ConfigPath("pendulum_constrained_rlsf.yaml"),
+              {"env.name=point_circle", "cost_model.load=" + run})
+        .trainer->MakeLoop();
+    ADD_FAILURE() << "a model of another dimension was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cost_model.feature_indices"), std::string::npos)
+        << e.what();
+  }
+  auto mapped = Configure(ConfigPath("pendulum_constrained_rlsf.yaml"),
+                          {"env.name=point_circle", "cost_model.load=" + run,
+                           "cost_model.feature_indices=[9, 10, 11]", "env.steps_per_env=50",
+                           "env.num_envs=1"})
+                    .trainer->MakeLoop();
+  EXPECT_EQ(mapped->RunIteration().metrics.Get("queries"), 0.0);
+  EXPECT_THROW(LoadLearntCost(run + "/metrics.csv"), InputError);
+  EXPECT_THROW(LoadLearntCost(run + "/checkpoints"), InputError);
+  std::filesystem::remove_all(run);
+}
+
+// The replay evaluator reads a run's queries.csv back: the same seed with replayed labels gives
+// the same run.
+TEST(RlsfTest, ReplayedLabelsReproduceTheRun) {
+  const std::vector<std::string> small = {"run.iterations=4", "classifier.steps=50",
+                                          "env.steps_per_env=400"};
+  const std::string first = FreshFolder("rlsf_oracle");
+  ASSERT_TRUE(
+      TrainInto(first, Configure(ConfigPath("pendulum_constrained_rlsf.yaml"), small)).completed);
+  std::vector<std::string> replay = small;
+  replay.push_back("feedback.evaluator=replay");
+  replay.push_back("feedback.replay_file=" + first + "/queries.csv");
+  const std::string second = FreshFolder("rlsf_replay");
+  ASSERT_TRUE(
+      TrainInto(second, Configure(ConfigPath("pendulum_constrained_rlsf.yaml"), replay)).completed);
+  auto a = ReadMetrics(first + "/metrics.csv");
+  auto b = ReadMetrics(second + "/metrics.csv");
+  for (const char* column : {"episode_return", "inferred_cost", "queries", "classifier_accuracy"}) {
+    EXPECT_EQ(a.at(column), b.at(column)) << column;
+  }
+  std::filesystem::remove_all(first);
+  std::filesystem::remove_all(second);
+}
+
+TEST(RlsfTest, BadOptionsAreRefusedByName) {
+  const std::string config = ConfigPath("pendulum_constrained_rlsf.yaml");
+  auto refused = [&](const std::vector<std::string>& overrides, const std::string& key) {
+    try {
+      Configure(config, overrides).trainer->MakeLoop();
+      ADD_FAILURE() << key << ": accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  };
+  refused({"queries.selector=random"}, "queries.schedule");
+  refused({"queries.schedule=uniform"}, "queries.total_trajectories");
+  refused(
+      {"queries.selector=disagreement", "queries.schedule=uniform", "queries.total_trajectories=5"},
+      "cost_model.ensemble_size");
+  refused({"feedback.evaluator=replay"}, "feedback.replay_file");
+  refused({"cost_model.feature_indices=[0, 3]"}, "3");
+  refused({"constraint.threshold_bonus=-1"}, "constraint.threshold_bonus");
+  refused({"cost_model.threshold=1.0"}, "cost_model.threshold");
+  refused({"feedback.evaluator=teacher"}, "feedback.evaluator");
+  refused({"cost_model.load=/nonexistent/model.bin"}, "cost_model.load");
+}
+
+}  // namespace
+}  // namespace rlsf::algorithms
