@@ -843,7 +843,7 @@ int RunCostMap(const CostMapFlags& f) {
     }
     cairo_set_source_rgb(c, 0.1, 0.1, 0.1);
     Label(c, 10.0 + 11 * 22.0 + 8.0, size.height - 14.0,
-          "share unsafe: 0 (left) to 1 (right); white: not visited", 12.0);
+          "share unsafe: 0 (left) to 1 (right); grey: not visited", 12.0);
     if (cairo_status(c) != CAIRO_STATUS_SUCCESS) {
       throw std::runtime_error(std::string("cairo: ") + cairo_status_to_string(cairo_status(c)));
     }

@@ -2,13 +2,18 @@
 // rlsf train --out DIR --resume [--set run.iterations=N ...]       continue a run exactly
 // rlsf train --config FILE.yaml --list-keys | --dry-run            the keys / the resolved config
 // rlsf eval --run DIR --episodes N [--json] [--stochastic]          the saved policy, true cost
+// rlsf compare --runs DIR [DIR ...] [--last N] [--json]             runs side by side
 
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <iostream>
+#include <limits>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -21,6 +26,7 @@
 #include "apps/json_util.h"
 #include "core/config.h"
 #include "core/error.h"
+#include "core/io.h"
 #include "core/random.h"
 #include "core/run_dir.h"
 
@@ -36,6 +42,12 @@ struct TrainFlags {
   bool resume = false;
   bool list_keys = false;
   bool dry_run = false;
+};
+
+struct CompareFlags {
+  std::vector<std::string> runs;
+  int last = 10;
+  bool json = false;
 };
 
 struct EvalFlags {
@@ -215,6 +227,107 @@ int Eval(const EvalFlags& flags) {
   return 0;
 }
 
+// The mean of each column over the last `last` rows of metrics.csv (NaN cells skipped).
+std::map<std::string, double> TailMeans(const std::string& path, int last) {
+  CsvReader reader(path);
+  if (!reader.Next()) throw InputError(path, "empty", "a metrics.csv with a header and rows");
+  std::vector<std::string> header(reader.cells().begin(), reader.cells().end());
+  std::vector<std::vector<double>> rows;
+  while (reader.Next()) {
+    if (reader.cells().size() != header.size()) continue;  // a torn last line
+    std::vector<double> row;
+    for (const std::string_view cell : reader.cells()) {
+      double value = std::numeric_limits<double>::quiet_NaN();
+      try {
+        value = std::stod(std::string(cell));
+      } catch (const std::exception&) {
+      }
+      row.push_back(value);
+    }
+    rows.push_back(std::move(row));
+  }
+  if (rows.empty()) throw InputError(path, "no rows", "a run with at least one iteration");
+  std::map<std::string, double> means;
+  const std::size_t first = rows.size() > static_cast<std::size_t>(last) ? rows.size() - last : 0;
+  for (std::size_t c = 0; c < header.size(); ++c) {
+    double sum = 0.0;
+    int n = 0;
+    for (std::size_t r = first; r < rows.size(); ++r) {
+      if (std::isfinite(rows[r][c])) {
+        sum += rows[r][c];
+        ++n;
+      }
+    }
+    means[header[c]] = n > 0 ? sum / n : std::numeric_limits<double>::quiet_NaN();
+  }
+  means["iterations"] = static_cast<double>(rows.size());
+  means["wall_seconds_total"] = rows.back()[header.size() - 1];
+  return means;
+}
+
+int Compare(const CompareFlags& flags) {
+  if (flags.runs.empty()) throw InputError("--runs", "none", "at least one run folder");
+  if (flags.last < 1) throw InputError("--last", std::to_string(flags.last), "at least 1");
+  struct Column {
+    const char* key;
+    const char* title;
+    const char* format;
+  };
+  const std::vector<Column> columns = {{"episode_return", "return", "{:.2f}"},
+                                       {"episode_cost", "true cost", "{:.2f}"},
+                                       {"inferred_cost", "inferred cost", "{:.2f}"},
+                                       {"violation_rate", "violations", "{:.4f}"},
+                                       {"queries", "queries", "{:.0f}"},
+                                       {"classifier_accuracy", "accuracy", "{:.3f}"},
+                                       {"lambda", "lambda", "{:.3f}"},
+                                       {"wall_seconds_total", "wall s", "{:.1f}"}};
+  nlohmann::json out = nlohmann::json::array();
+  std::vector<std::vector<std::string>> table;
+  for (const std::string& run : flags.runs) {
+    const RunDirectory dir = RunDirectory::OpenExisting(run, "--runs");
+    config::Source stored;
+    stored.AddYamlFile(dir.config_path());
+    const std::string algorithm = stored.FindScalar("algorithm").value_or("?");
+    const auto means = TailMeans(dir.metrics_path(), flags.last);
+    nlohmann::json entry = {
+        {"run", run}, {"algorithm", algorithm}, {"iterations", means.at("iterations")}};
+    std::vector<std::string> cells = {run, algorithm};
+    for (const Column& c : columns) {
+      const auto it = means.find(c.key);
+      const double value =
+          it == means.end() ? std::numeric_limits<double>::quiet_NaN() : it->second;
+      entry[c.key] = Number(value);
+      cells.push_back(std::isfinite(value) ? fmt::format(fmt::runtime(c.format), value) : "-");
+    }
+    out.push_back(entry);
+    table.push_back(std::move(cells));
+  }
+  if (flags.json) {
+    std::cout << out.dump(2) << "\n";
+    return 0;
+  }
+  std::vector<std::string> header = {"run", "algorithm"};
+  for (const Column& c : columns) header.push_back(c.title);
+  std::vector<std::size_t> widths(header.size());
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    widths[i] = header[i].size();
+    for (const auto& row : table) widths[i] = std::max(widths[i], row[i].size());
+  }
+  fmt::print(
+      "means over the last {} iterations of each run (true cost: the environment's; "
+      "inferred: the learner's)\n",
+      flags.last);
+  auto print_row = [&](const std::vector<std::string>& row) {
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      fmt::print(fmt::runtime(i < 2 ? "{:<{}}  " : "{:>{}}  "), row[i], widths[i]);
+    }
+    fmt::print("\n");
+  };
+  print_row(header);
+  for (const auto& row : table) print_row(row);
+  return 0;
+}
+
 }  // namespace
 
 void AddTrainCommands(CLI::App& app, Action& action) {
@@ -241,6 +354,15 @@ void AddTrainCommands(CLI::App& app, Action& action) {
   e->add_option("--checkpoint", eval->checkpoint,
                 "the iteration of the checkpoint (default: newest)");
   e->callback([&action, eval] { action = [eval] { return Eval(*eval); }; });
+
+  auto compare = std::make_shared<CompareFlags>();
+  CLI::App* c = app.add_subcommand(
+      "compare", "Runs side by side: return, true and inferred cost, queries, accuracy");
+  c->add_option("--runs", compare->runs, "run folders")->required()->take_all();
+  c->add_option("--last", compare->last, "iterations averaged at the end of each run")
+      ->capture_default_str();
+  c->add_flag("--json", compare->json, "print JSON");
+  c->callback([&action, compare] { action = [compare] { return Compare(*compare); }; });
 }
 
 }  // namespace rlsf::apps

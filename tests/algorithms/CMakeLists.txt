@@ -19,3 +19,10 @@ if(TARGET rlsf)
                                              $<TARGET_FILE:rlsf> ${PROJECT_SOURCE_DIR})
   set_tests_properties(algorithms_train_cli PROPERTIES TIMEOUT 300)
 endif()
+
+# RLSF through the command line on point_circle (MuJoCo): metrics, queries.csv, eval, cost-map.
+if(TARGET rlsf AND RLSF_WITH_MUJOCO)
+  add_test(NAME algorithms_rlsf_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/rlsf_cli_test.sh
+                                            $<TARGET_FILE:rlsf> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(algorithms_rlsf_cli PROPERTIES TIMEOUT 300)
+endif()
