@@ -170,14 +170,29 @@ bool FitProblem::EvaluateSamples(const double* x, std::span<const std::int64_t> 
   batch_labels_.clear();
   double scale = 0.0;
   if (loss_ == LossKind::kSurrogate) {
-    for (const std::int64_t sample : samples) {
+    // The rows drawn lie anywhere in buffers of up to millions of states: resolve them first,
+    // then copy with the rows a few draws ahead prefetched, so that the memory latency of one
+    // row overlaps the copy of others.
+    const std::size_t count = samples.size();
+    batch_rows_.resize(count);
+    batch_labels_.resize(count);
+    for (std::size_t i = 0; i < count; ++i) {
       std::size_t b = 0;
-      const std::int64_t row = FindRow(sample, &b);
+      const std::int64_t row = FindRow(samples[i], &b);
       const RowBlock& block = data_.blocks[b];
-      const float* source = block.features.data() + row * dim;
-      batch_features_.insert(batch_features_.end(), source, source + dim);
-      batch_labels_.push_back(block.unsafe.empty() ? (block.all_unsafe ? 1 : 0)
-                                                   : block.unsafe[row]);
+      batch_rows_[i] = block.features.data() + row * dim;
+      batch_labels_[i] = block.unsafe.empty() ? (block.all_unsafe ? 1 : 0) : block.unsafe[row];
+    }
+    batch_features_.resize(count * static_cast<std::size_t>(dim));
+    constexpr std::size_t kAhead = 16;
+    const std::size_t row_bytes = static_cast<std::size_t>(dim) * sizeof(float);
+    for (std::size_t i = 0; i < count; ++i) {
+      if (i + kAhead < count) {
+        const char* ahead = reinterpret_cast<const char*>(batch_rows_[i + kAhead]);
+        for (std::size_t line = 0; line < row_bytes; line += 64) __builtin_prefetch(ahead + line);
+        __builtin_prefetch(ahead + row_bytes - 1);
+      }
+      std::copy_n(batch_rows_[i], dim, batch_features_.data() + i * static_cast<std::size_t>(dim));
     }
     scale = 1.0 / static_cast<double>(samples.size());  // the minibatch mean estimates L / N
   } else {

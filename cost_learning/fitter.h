@@ -80,6 +80,7 @@ class FitProblem : public solvers::Problem {
   std::int64_t rows_;
   mutable std::vector<float> batch_features_, logits_, dlogits_;
   mutable std::vector<std::uint8_t> batch_labels_;
+  mutable std::vector<const float*> batch_rows_;
 };
 
 struct FitResult {

@@ -4,6 +4,11 @@
      left wheel, right wheel, ball quat): qpos[0] is the world x of the chassis. -->
 <mujoco model="rlsf_car">
   <compiler angle="radian"/>
+  <!-- MuJoCo 2.2's default sizes (njmax 500, nconmax 100, a stack of about 10 MB) make mjData
+       about 12 MB, which mj_resetData clears at every reset: short episodes then spend their time
+       in memset. Under random actions this model used at most 50 constraint rows, 8 contacts and
+       800 stack values (d->maxuse_efc, maxuse_con, maxuse_stack), so these leave a wide margin. -->
+  <size njmax="300" nconmax="100" nstack="50000"/>
   <option timestep="0.004"/>
   <default>
     <geom condim="6" density="5" type="sphere" size="0.05"/>

@@ -2,6 +2,11 @@
      points). qpos = (root x, root z, root pitch, back thigh, shin, foot, front thigh, shin, foot). -->
 <mujoco model="rlsf_half_cheetah">
   <compiler angle="radian" inertiafromgeom="true" settotalmass="14"/>
+  <!-- MuJoCo 2.2's default sizes (njmax 500, nconmax 100, a stack of about 10 MB) make mjData
+       about 12 MB, which mj_resetData clears at every reset: short episodes then spend their time
+       in memset. Under random actions this model used at most 50 constraint rows, 8 contacts and
+       800 stack values (d->maxuse_efc, maxuse_con, maxuse_stack), so these leave a wide margin. -->
+  <size njmax="300" nconmax="100" nstack="50000"/>
   <option timestep="0.01" gravity="0 0 -9.81"/>
   <default>
     <joint limited="true" armature="0.1" damping="0.01" stiffness="8" solimplimit="0 0.8 0.03"

@@ -2,6 +2,11 @@
      qpos = (root x, root z [absolute height, 1.25 standing], root pitch, thigh, leg, foot). -->
 <mujoco model="rlsf_hopper">
   <compiler angle="radian" inertiafromgeom="true"/>
+  <!-- MuJoCo 2.2's default sizes (njmax 500, nconmax 100, a stack of about 10 MB) make mjData
+       about 12 MB, which mj_resetData clears at every reset: short episodes then spend their time
+       in memset. Under random actions this model used at most 50 constraint rows, 8 contacts and
+       800 stack values (d->maxuse_efc, maxuse_con, maxuse_stack), so these leave a wide margin. -->
+  <size njmax="300" nconmax="100" nstack="50000"/>
   <option timestep="0.002" integrator="RK4"/>
   <default>
     <joint limited="true" armature="1" damping="1"/>
