@@ -8,19 +8,25 @@ CMAKE_FLAGS ?=
 deps:
 	bash scripts/install-deps.sh
 
+# MPI sweeps (rlsf sweep --mpi) when OpenMPI is installed (install-deps.sh installs it); the check
+# runs in the recipe, after deps; CMAKE_FLAGS="-DRLSF_WITH_MPI=OFF" still turns it off.
 configure:
-	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
+	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release $$(command -v mpicxx >/dev/null && echo -DRLSF_WITH_MPI=ON) $(CMAKE_FLAGS)
 
 build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
-# The default job: PPO-Lagrangian with the true cost on the constrained Pendulum (a few seconds),
-# then the saved policy evaluated on fresh episodes. Each run gets a folder of its own under runs/.
+# The default job, the RLSF demo on Point Circle (about 2 minutes on 2 cores): RLSF, which never
+# sees the cost and learns it from an oracle's labels on segments of novel trajectories, then
+# PPO-Lagrangian with the true cost on the same settings (its upper bound); the learnt unsafe region
+# beside the true one (cost_map.png), and the two runs compared. Each demo gets its own folder.
 RUN_STAMP := $(shell date +%Y%m%d-%H%M%S)
-RUN_DIR ?= runs/pendulum_constrained_ppo_lag-$(RUN_STAMP)
+RUN_DIR ?= runs/demo-$(RUN_STAMP)
 run: deps build
-	$(BUILD_DIR)/rlsf train --config configs/pendulum_constrained_ppo_lag.yaml --out $(RUN_DIR)
-	$(BUILD_DIR)/rlsf eval --run $(RUN_DIR) --episodes 20
+	$(BUILD_DIR)/rlsf train --config configs/point_circle_rlsf.yaml --out $(RUN_DIR)/rlsf
+	$(BUILD_DIR)/rlsf train --config configs/point_circle_ppo_lag.yaml --out $(RUN_DIR)/ppo_lagrangian
+	$(BUILD_DIR)/rlsf cost-map --run $(RUN_DIR)/rlsf --out $(RUN_DIR)/cost_map.png
+	$(BUILD_DIR)/rlsf compare --runs $(RUN_DIR)/ppo_lagrangian $(RUN_DIR)/rlsf
 
 test: deps build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)

@@ -16,5 +16,7 @@ void AddCostCommands(CLI::App& app, Action& action);
 void AddRenderCommands(CLI::App& app, Action& action);
 void AddTrainCommands(CLI::App& app, Action& action);
 void AddTheoryCommands(CLI::App& app, Action& action);
+void AddExportCommands(CLI::App& app, Action& action);
+void AddSweepCommands(CLI::App& app, Action& action);
 
 }  // namespace rlsf::apps

@@ -15,6 +15,8 @@ int main(int argc, char** argv) {
   rlsf::apps::AddRenderCommands(app, action);
   rlsf::apps::AddTrainCommands(app, action);
   rlsf::apps::AddTheoryCommands(app, action);
+  rlsf::apps::AddExportCommands(app, action);
+  rlsf::apps::AddSweepCommands(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,23 @@
+# rlsf sweep end to end (bash and python3): a 2 x 2 grid x 2 seeds, resuming after SIGINT and
+# SIGKILL, a failing run, refusals, a sweep file; with MPI, the same sweep on two ranks.
+if(TARGET rlsf)
+  set(rlsf_with_mpi $<BOOL:${RLSF_WITH_MPI}>)
+  add_test(NAME apps_sweep_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_cli_test.sh
+                                       $<TARGET_FILE:rlsf> ${PROJECT_SOURCE_DIR} ${rlsf_with_mpi})
+  set_tests_properties(apps_sweep_cli PROPERTIES TIMEOUT 300 LABELS sweep)
+  if(RLSF_WITH_MPI)
+    add_test(NAME apps_sweep_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_cli_test.sh
+                                         $<TARGET_FILE:rlsf> ${PROJECT_SOURCE_DIR} 1 ${MPIEXEC_EXECUTABLE})
+    set_tests_properties(apps_sweep_mpi PROPERTIES TIMEOUT 300 LABELS sweep)
+  endif()
+endif()
+
+# Every sweep file of configs/sweeps resolves in every cell (a dry run builds each cell's loop).
+if(TARGET rlsf)
+  add_test(NAME apps_sweep_configs
+           COMMAND bash -c "set -e; for f in \"$1\"/configs/sweeps/*.yaml; do \
+                            out=$(mktemp -d)/sweep; \"$0\" sweep --config \"$f\" --out \"$out\" \
+                            --dry-run > /dev/null; test ! -e \"$out\"; done"
+                   $<TARGET_FILE:rlsf> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(apps_sweep_configs PROPERTIES TIMEOUT 120 LABELS sweep)
+endif()
