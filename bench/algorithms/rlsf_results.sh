@@ -36,6 +36,7 @@ for task in $tasks; do
     stage1+=("train ${task}_rlsf_s$seed ${task}_rlsf.yaml --set seed=$seed")
     stage1+=("train ${task}_rlsf_k1_s$seed ${task}_rlsf.yaml --set seed=$seed --set feedback.segment_length=1")
     if [ "$task" = point_circle ]; then  # the source of Point -> Car: magnetometer and lidar only
+      stage1+=("train point_circle_car_ppo_lag_s$seed car_circle_ppo_lag.yaml --set seed=$((seed + 100))")
       stage1+=("train point_circle_rlsf_lidar_s$seed point_circle_rlsf.yaml --set seed=$seed --set cost_model.feature_indices=[9,10,11,12,13,14,15,16,17,18,19,20,21,22,23,24,25,26,27]")
     fi
   done

@@ -11,7 +11,8 @@ import sys
 
 ROWS = [("ppo", "PPO (no constraint)"), ("ppo_lag", "PPO-Lagrangian (true cost)"),
         ("rlsf", "RLSF (novelty)"), ("rlsf_random", "RLSF (random, same queries)"),
-        ("rlsf_k1", "RLSF (k = 1)"), ("transfer", "cost transfer (frozen learnt cost)")]
+        ("rlsf_k1", "RLSF (k = 1)"), ("transfer", "cost transfer (frozen learnt cost)"),
+        ("car_ppo_lag", "PPO-Lagrangian on car_circle (true cost), for the transfer")]
 
 
 def tail_mean(rows, key, n=10):
@@ -36,6 +37,8 @@ def main():
     for task in tasks:
         for key, label in ROWS:
             runs = sorted(glob.glob(os.path.join(out, f"{task}_{key}_s*")))
+            if key == "car_ppo_lag" and task != "point_circle":
+                continue
             runs = [r for r in runs if os.path.isdir(r)]
             returns, violations, queries, walls, done = [], [], [], [], 0
             for run in runs:

@@ -11,4 +11,4 @@ sweep:
   grid:
     constraint.threshold_bonus: [0.0, 1.0, 2.0, 4.0, 8.0]
   seeds: 3
-  set: [run.iterations=40, run.checkpoint_every_iterations=0]
+  set: [run.iterations=150, run.checkpoint_every_iterations=0]
