@@ -70,11 +70,14 @@ void WeightGradEigen(const float* dz, std::ptrdiff_t lddz, const float* x, std::
   Eigen::Map<Eigen::VectorXf> bias_gradient(db, out);
   if (accumulate) {
     weight_gradient.noalias() += output_gradient * inputs.transpose();
-    bias_gradient += output_gradient.rowwise().sum();
   } else {
     weight_gradient.noalias() = output_gradient * inputs.transpose();
-    bias_gradient = output_gradient.rowwise().sum();
+    bias_gradient.setZero();
   }
+  // Column by column, not rowwise().sum(): Eigen's reductions peel to the first aligned element,
+  // so their order (and the float result) would depend on where the caller's buffer starts, and
+  // a run resumed from a checkpoint would no longer repeat the original bit for bit.
+  for (int j = 0; j < n; ++j) bias_gradient += output_gradient.col(j);
 }
 
 // ---------------------------------------------------------------------------------------------
