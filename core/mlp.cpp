@@ -75,7 +75,9 @@ std::ptrdiff_t PaddedRows(int rows) { return (rows + 15) / 16 * 16; }
 
 MlpKernel ResolveKernel(MlpKernel kernel) {
   if (kernel == MlpKernel::kAuto) {
-    return internal::Avx512KernelsCompiled() ? MlpKernel::kAvx512 : MlpKernel::kEigen;
+    if (internal::Avx512KernelsCompiled()) return MlpKernel::kAvx512;
+    if (internal::Avx2KernelsCompiled()) return MlpKernel::kAvx2;
+    return MlpKernel::kEigen;
   }
   return kernel;
 }
@@ -198,7 +200,16 @@ Activation ParseActivation(const std::string& name) {
 }
 
 bool MlpKernelAvailable(MlpKernel kernel) {
-  return kernel != MlpKernel::kAvx512 || internal::Avx512KernelsCompiled();
+  switch (kernel) {
+    case MlpKernel::kAvx512:
+      return internal::Avx512KernelsCompiled();
+    case MlpKernel::kAvx2:
+      return internal::Avx2KernelsCompiled();
+    case MlpKernel::kAuto:
+    case MlpKernel::kEigen:
+      break;
+  }
+  return true;
 }
 
 std::string MlpKernelName(MlpKernel kernel) {
@@ -207,6 +218,8 @@ std::string MlpKernelName(MlpKernel kernel) {
       return "eigen";
     case MlpKernel::kAvx512:
       return "avx512";
+    case MlpKernel::kAvx2:
+      return "avx2";
     case MlpKernel::kAuto:
       break;
   }
@@ -460,7 +473,7 @@ void Mlp::Forward(const float* input, int batch, MlpWorkspace* workspace, float*
   RLSF_CHECK(input != nullptr && output != nullptr);
   const int threads = workspace->forward_threads_;
   const int chunks = workspace->forward_chunks_;
-  const bool avx512 = workspace->kernel_ == MlpKernel::kAvx512;
+  const MlpKernel kernel = workspace->kernel_;
   const int block = RowsPerBlock();
   auto run_rows = [&](int c) {
     const RowRange rows = ChunkRows(batch, chunks, c);
@@ -481,8 +494,10 @@ void Mlp::Forward(const float* input, int batch, MlpWorkspace* workspace, float*
         const Activation activation = last ? Activation::kIdentity : hidden_activation_;
         const float* w = parameters_.data() + weight_offset(l);
         const float* b = parameters_.data() + bias_offset(l);
-        if (avx512) {
+        if (kernel == MlpKernel::kAvx512) {
           internal::ForwardLayerAvx512(w, b, in, out, x, ldx, n, z, ldz, activation);
+        } else if (kernel == MlpKernel::kAvx2) {
+          internal::ForwardLayerAvx2(w, b, in, out, x, ldx, n, z, ldz, activation);
         } else {
           internal::ForwardLayerEigen(w, b, in, out, x, ldx, n, z, ldz, activation);
         }
@@ -504,7 +519,8 @@ void Mlp::Backward(const float* input, const float* output_gradient, int batch,
   RLSF_CHECK(parameter_gradient != nullptr);
   const int threads = workspace->forward_threads_;
   const int chunks = workspace->forward_chunks_;
-  const bool avx512 = workspace->kernel_ == MlpKernel::kAvx512;
+  const MlpKernel kernel = workspace->kernel_;
+  const bool simd = kernel == MlpKernel::kAvx512 || kernel == MlpKernel::kAvx2;
   if (batch == 0) {
     if (mode == GradientMode::kOverwrite) {
       std::fill_n(parameter_gradient, num_parameters(), 0.0f);
@@ -513,8 +529,9 @@ void Mlp::Backward(const float* input, const float* output_gradient, int batch,
   }
   RLSF_CHECK(input != nullptr && output_gradient != nullptr);
 
-  // The AVX-512 InputGrad reads W^T with its rows contiguous: transpose each layer once a call.
-  if (avx512) {
+  // The SIMD kernels' InputGrad reads W^T with its rows contiguous: transpose each layer once a
+  // call.
+  if (simd) {
     workspace->packed_transposed_weights_.resize(parameters_.size());
     for (int l = input_gradient != nullptr ? 0 : 1; l < num_layers(); ++l) {
       TransposeWeights(parameters_.data() + weight_offset(l), layer_sizes_[l], layer_sizes_[l + 1],
@@ -560,8 +577,10 @@ void Mlp::Backward(const float* input, const float* output_gradient, int batch,
                                 : buffers.activations.data() + activation_offsets[l] + column * ldx;
         float* dw = gradient + weight_offset(l);
         float* db = gradient + bias_offset(l);
-        if (avx512) {
+        if (kernel == MlpKernel::kAvx512) {
           internal::WeightGradAvx512(dz, lddz, x, ldx, in, out, n, dw, db, accumulate);
+        } else if (kernel == MlpKernel::kAvx2) {
+          internal::WeightGradAvx2(dz, lddz, x, ldx, in, out, n, dw, db, accumulate);
         } else {
           internal::WeightGradEigen(dz, lddz, x, ldx, in, out, n, dw, db, accumulate);
         }
@@ -571,9 +590,13 @@ void Mlp::Backward(const float* input, const float* output_gradient, int batch,
         const std::ptrdiff_t ldda = l == 0 ? in : PaddedRows(in);
         const float* a = l == 0 ? nullptr : x;
         const Activation activation = l == 0 ? Activation::kIdentity : hidden_activation_;
-        if (avx512) {
+        if (simd) {
           const float* wt = workspace->packed_transposed_weights_.data() + weight_offset(l);
-          internal::InputGradAvx512(wt, in, out, dz, lddz, n, a, ldx, activation, da, ldda);
+          if (kernel == MlpKernel::kAvx512) {
+            internal::InputGradAvx512(wt, in, out, dz, lddz, n, a, ldx, activation, da, ldda);
+          } else {
+            internal::InputGradAvx2(wt, in, out, dz, lddz, n, a, ldx, activation, da, ldda);
+          }
         } else {
           const float* w = parameters_.data() + weight_offset(l);
           internal::InputGradEigen(w, in, out, dz, lddz, n, a, ldx, activation, da, ldda);

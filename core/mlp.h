@@ -21,9 +21,9 @@
 // order. Results are therefore deterministic for a given thread count (they differ in the last
 // bits between thread counts). Batches below 64 rows run on the calling thread alone.
 //
-// Speed: with the AVX-512 kernels (kAuto on an AVX-512 build) nothing is allocated after a
-// workspace has seen its largest batch. The Eigen kernels are the portable fallback; Eigen's
-// products allocate their packing buffers on each call.
+// Speed: with the built-in SIMD kernels (AVX-512 or AVX2; kAuto on a build for such a CPU)
+// nothing is allocated after a workspace has seen its largest batch. The Eigen kernels are the
+// portable fallback; Eigen's products allocate their packing buffers on each call.
 
 #include <cstddef>
 #include <cstdint>
@@ -66,10 +66,11 @@ struct MlpInitOptions {
 enum class GradientMode { kOverwrite, kAccumulate };
 
 // Which matrix kernels run the products. kAuto picks the fastest one compiled in: the built-in
-// AVX-512 kernels when the build targets AVX-512 (-march=native on such a machine), else Eigen.
-enum class MlpKernel { kAuto, kEigen, kAvx512 };
+// AVX-512 kernels when the build targets AVX-512 (-march=native on such a machine), else the
+// built-in AVX2 kernels when it targets AVX2 and FMA, else Eigen.
+enum class MlpKernel { kAuto, kEigen, kAvx512, kAvx2 };
 bool MlpKernelAvailable(MlpKernel kernel);
-std::string MlpKernelName(MlpKernel kernel);  // the resolved name for kAuto
+std::string MlpKernelName(MlpKernel kernel);  // "eigen", "avx512", "avx2"; resolved for kAuto
 
 class ThreadPool;
 namespace internal {

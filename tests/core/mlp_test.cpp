@@ -1,6 +1,7 @@
 #include "core/mlp.h"
 
 #include <gtest/gtest.h>
+#include <Eigen/Core>
 
 #include <algorithm>
 #include <atomic>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/mlp_kernels.h"
 #include "core/random.h"
 
 // Counts the heap allocations made while `g_counting` is set (glibc: malloc and aligned_alloc
@@ -38,6 +40,16 @@ namespace {
 std::vector<MlpKernel> AvailableKernels() {
   std::vector<MlpKernel> kernels = {MlpKernel::kEigen};
   if (MlpKernelAvailable(MlpKernel::kAvx512)) kernels.push_back(MlpKernel::kAvx512);
+  if (MlpKernelAvailable(MlpKernel::kAvx2)) kernels.push_back(MlpKernel::kAvx2);
+  return kernels;
+}
+
+// The built-in SIMD kernels compiled in (those that do not allocate).
+std::vector<MlpKernel> SimdKernels() {
+  std::vector<MlpKernel> kernels;
+  for (MlpKernel kernel : AvailableKernels()) {
+    if (kernel != MlpKernel::kEigen) kernels.push_back(kernel);
+  }
   return kernels;
 }
 
@@ -381,40 +393,298 @@ TEST(MlpTest, WorkspaceGrowsAndShrinksBatchesWithoutStaleState) {
 }
 
 TEST(MlpTest, NoAllocationAfterTheWorkspaceIsReservedOrWarm) {
-  if (!MlpKernelAvailable(MlpKernel::kAvx512)) GTEST_SKIP() << "Eigen's products allocate";
+  if (SimdKernels().empty())
+    GTEST_SKIP() << "no SIMD kernels compiled in; Eigen's products allocate";
   const Mlp network = RandomNetwork(28, {64, 48}, 2, Activation::kRelu, 4);
   const int max_batch = 9000;
   const std::vector<float> input = RandomVector(max_batch * 28, 5);
   const std::vector<float> output_gradient = RandomVector(max_batch * 2, 6);
   std::vector<float> output(max_batch * 2), gradient(network.num_parameters());
   std::vector<float> input_gradient(input.size());
-  {  // The counter sees the allocations of a first call (else this test would prove nothing).
-    MlpWorkspace fresh = MakeWorkspace(MlpKernel::kAvx512, 2);
-    g_allocations = 0;
-    g_counting = true;
-    network.Forward(input.data(), max_batch, &fresh, output.data());
-    g_counting = false;
-    EXPECT_GT(g_allocations.load(), 0);
-  }
-  for (int threads : {1, 2, 3}) {
-    MlpWorkspace reserved = MakeWorkspace(MlpKernel::kAvx512, threads);
-    network.ReserveWorkspace(max_batch, &reserved);
-    MlpWorkspace warm = MakeWorkspace(MlpKernel::kAvx512, threads);
-    for (int batch : {max_batch, 5000, 4095, 3000, 2049, 1000, 100, 64, 63, 10, 1}) {
-      for (MlpWorkspace* workspace : {&reserved, &warm}) {
-        if (workspace == &warm) {  // warm: the same call once before
+  for (MlpKernel kernel : SimdKernels()) {
+    SCOPED_TRACE(MlpKernelName(kernel));
+    {  // The counter sees the allocations of a first call (else this test would prove nothing).
+      MlpWorkspace fresh = MakeWorkspace(kernel, 2);
+      g_allocations = 0;
+      g_counting = true;
+      network.Forward(input.data(), max_batch, &fresh, output.data());
+      g_counting = false;
+      EXPECT_GT(g_allocations.load(), 0);
+    }
+    for (int threads : {1, 2, 3}) {
+      MlpWorkspace reserved = MakeWorkspace(kernel, threads);
+      network.ReserveWorkspace(max_batch, &reserved);
+      MlpWorkspace warm = MakeWorkspace(kernel, threads);
+      for (int batch : {max_batch, 5000, 4095, 3000, 2049, 1000, 100, 64, 63, 10, 1}) {
+        for (MlpWorkspace* workspace : {&reserved, &warm}) {
+          if (workspace == &warm) {  // warm: the same call once before
+            network.Forward(input.data(), batch, workspace, output.data());
+            network.Backward(input.data(), output_gradient.data(), batch, workspace,
+                             gradient.data(), GradientMode::kOverwrite, input_gradient.data());
+          }
+          g_allocations = 0;
+          g_counting = true;
           network.Forward(input.data(), batch, workspace, output.data());
           network.Backward(input.data(), output_gradient.data(), batch, workspace, gradient.data(),
-                           GradientMode::kOverwrite, input_gradient.data());
+                           GradientMode::kAccumulate, input_gradient.data());
+          g_counting = false;
+          EXPECT_EQ(g_allocations.load(), 0) << "batch " << batch << ", threads " << threads
+                                             << (workspace == &warm ? ", warm" : ", reserved");
         }
-        g_allocations = 0;
-        g_counting = true;
-        network.Forward(input.data(), batch, workspace, output.data());
-        network.Backward(input.data(), output_gradient.data(), batch, workspace, gradient.data(),
-                         GradientMode::kAccumulate, input_gradient.data());
-        g_counting = false;
-        EXPECT_EQ(g_allocations.load(), 0) << "batch " << batch << ", threads " << threads
-                                           << (workspace == &warm ? ", warm" : ", reserved");
+      }
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The layer kernels themselves (core/mlp_kernels.h): each SIMD set against Eigen's.
+
+struct SimdKernelSet {
+  std::string name;
+  decltype(&internal::ForwardLayerEigen) forward;
+  decltype(&internal::InputGradAvx2) input_grad;  // takes W^T
+  decltype(&internal::WeightGradEigen) weight_grad;
+};
+
+std::vector<SimdKernelSet> SimdKernelSets() {
+  std::vector<SimdKernelSet> sets;
+  if (internal::Avx512KernelsCompiled()) {
+    sets.push_back({"avx512", &internal::ForwardLayerAvx512, &internal::InputGradAvx512,
+                    &internal::WeightGradAvx512});
+  }
+  if (internal::Avx2KernelsCompiled()) {
+    sets.push_back(
+        {"avx2", &internal::ForwardLayerAvx2, &internal::InputGradAvx2, &internal::WeightGradAvx2});
+  }
+  return sets;
+}
+
+// (rows x columns) column-major with leading dimension ld, from [-1, 1]; the padding rows hold
+// kSentinel, which the kernels must neither read into a result nor overwrite.
+constexpr float kSentinel = 12345.0f;
+std::vector<float> RandomMatrix(int rows, int columns, std::ptrdiff_t ld, std::uint64_t seed) {
+  std::vector<float> values(static_cast<std::size_t>(std::max<std::ptrdiff_t>(ld * columns, 1)),
+                            kSentinel);
+  Rng rng(seed);
+  for (int j = 0; j < columns; ++j) {
+    for (int i = 0; i < rows; ++i) values[j * ld + i] = static_cast<float>(rng.Uniform(-1, 1));
+  }
+  return values;
+}
+
+using Matrix = Eigen::MatrixXf;
+using ConstMap = Eigen::Map<const Eigen::MatrixXf, 0, Eigen::OuterStride<>>;
+
+// |simd - eigen| <= 1e-5 times the sum of the absolute terms of the entry (plus a little for
+// the tanh approximations), and the padding rows untouched.
+void ExpectClose(const std::vector<float>& simd, const std::vector<float>& eigen,
+                 const Matrix& magnitude, std::ptrdiff_t ld, const std::string& what) {
+  ASSERT_EQ(simd.size(), eigen.size());
+  for (int j = 0; j < magnitude.cols(); ++j) {
+    for (int i = 0; i < ld; ++i) {
+      const std::size_t index = static_cast<std::size_t>(j * ld + i);
+      if (i >= magnitude.rows()) {
+        ASSERT_EQ(simd[index], kSentinel) << what << ": padding (" << i << ", " << j << ")";
+        continue;
+      }
+      ASSERT_NEAR(simd[index], eigen[index], 1e-5 * magnitude(i, j) + 1e-6)
+          << what << " (" << i << ", " << j << ")";
+    }
+  }
+}
+
+TEST(MlpKernelTest, SimdKernelsMatchEigenOnManyShapes) {
+  const std::vector<SimdKernelSet> sets = SimdKernelSets();
+  if (sets.empty()) GTEST_SKIP() << "no SIMD kernels compiled in";
+  const std::vector<int> sizes = {1, 2, 3, 7, 8, 9, 16, 28, 64, 65};
+  const std::vector<int> batches = {1, 5, 8, 13, 256, 1000};
+  std::uint64_t seed = 1;
+  for (int in : sizes) {
+    for (int out : sizes) {
+      for (int n : batches) {
+        // Leading dimensions equal to the rows, or larger (alternately).
+        const int pad = (in + out + n) % 2 == 0 ? 0 : 5;
+        const std::ptrdiff_t ldx = in + pad, ldz = out + pad + 1;
+        const std::vector<float> w = RandomMatrix(out, in, out, ++seed);
+        const std::vector<float> b = RandomMatrix(out, 1, out, ++seed);
+        std::vector<float> wt(static_cast<std::size_t>(in) * out);
+        for (int i = 0; i < in; ++i) {
+          for (int o = 0; o < out; ++o) wt[o * in + i] = w[i * out + o];
+        }
+        const std::vector<float> x = RandomMatrix(in, n, ldx, ++seed);
+        const std::vector<float> dz = RandomMatrix(out, n, ldz, ++seed);
+        const ConstMap w_map(w.data(), out, in, Eigen::OuterStride<>(out));
+        const ConstMap x_map(x.data(), in, n, Eigen::OuterStride<>(ldx));
+        const ConstMap dz_map(dz.data(), out, n, Eigen::OuterStride<>(ldz));
+        const Matrix forward_magnitude =
+            (w_map.cwiseAbs() * x_map.cwiseAbs()).colwise() +
+            Eigen::Map<const Eigen::VectorXf>(b.data(), out).cwiseAbs();
+        const Matrix input_magnitude = w_map.cwiseAbs().transpose() * dz_map.cwiseAbs();
+        Matrix weight_magnitude = dz_map.cwiseAbs() * x_map.cwiseAbs().transpose();
+        Matrix bias_magnitude = dz_map.cwiseAbs().rowwise().sum();
+        for (const SimdKernelSet& set : sets) {
+          for (Activation activation :
+               {Activation::kRelu, Activation::kTanh, Activation::kIdentity}) {
+            const std::string what = set.name + " in " + std::to_string(in) + " out " +
+                                     std::to_string(out) + " n " + std::to_string(n) + " " +
+                                     ActivationName(activation);
+            std::vector<float> z_simd(std::max<std::ptrdiff_t>(ldz * n, 1), kSentinel);
+            std::vector<float> z_eigen = z_simd;
+            set.forward(w.data(), b.data(), in, out, x.data(), ldx, n, z_simd.data(), ldz,
+                        activation);
+            internal::ForwardLayerEigen(w.data(), b.data(), in, out, x.data(), ldx, n,
+                                        z_eigen.data(), ldz, activation);
+            ExpectClose(z_simd, z_eigen, forward_magnitude, ldz, "forward " + what);
+
+            // The input A of the layer as an activation output (ReLU: >= 0 with zeros; tanh: in
+            // (-1, 1)); identity also with a = nullptr.
+            std::vector<float> a = RandomMatrix(in, n, ldx, seed + 1000);
+            for (int j = 0; j < n; ++j) {
+              for (int i = 0; i < in; ++i) {
+                float& value = a[j * ldx + i];
+                value = activation == Activation::kRelu ? std::max(value, 0.0f) : 0.9f * value;
+              }
+            }
+            const float* a_pointer =
+                activation == Activation::kIdentity && n % 2 == 1 ? nullptr : a.data();
+            std::vector<float> da_simd(std::max<std::ptrdiff_t>(ldx * n, 1), kSentinel);
+            std::vector<float> da_eigen = da_simd;
+            set.input_grad(wt.data(), in, out, dz.data(), ldz, n, a_pointer, ldx, activation,
+                           da_simd.data(), ldx);
+            internal::InputGradEigen(w.data(), in, out, dz.data(), ldz, n, a_pointer, ldx,
+                                     activation, da_eigen.data(), ldx);
+            ExpectClose(da_simd, da_eigen, input_magnitude, ldx, "input gradient " + what);
+          }
+          for (bool accumulate : {false, true}) {
+            const std::string what = set.name + " in " + std::to_string(in) + " out " +
+                                     std::to_string(out) + " n " + std::to_string(n) +
+                                     (accumulate ? " accumulate" : " overwrite");
+            // dW and db followed by sentinels (nothing may be written past them).
+            std::vector<float> dw_simd = RandomMatrix(out * in, 1, out * in + 3, ++seed);
+            std::vector<float> db_simd = RandomMatrix(out, 1, out + 3, ++seed);
+            std::vector<float> dw_eigen = dw_simd, db_eigen = db_simd;
+            set.weight_grad(dz.data(), ldz, x.data(), ldx, in, out, n, dw_simd.data(),
+                            db_simd.data(), accumulate);
+            internal::WeightGradEigen(dz.data(), ldz, x.data(), ldx, in, out, n, dw_eigen.data(),
+                                      db_eigen.data(), accumulate);
+            Matrix dw_magnitude = weight_magnitude, db_magnitude = bias_magnitude;
+            if (accumulate) {
+              dw_magnitude.array() += 1.0f;  // the previous values are in [-1, 1]
+              db_magnitude.array() += 1.0f;
+            }
+            ExpectClose(dw_simd, dw_eigen, dw_magnitude.reshaped(out * in, 1), out * in + 3,
+                        "weight gradient " + what);
+            ExpectClose(db_simd, db_eigen, db_magnitude, out + 3, "bias gradient " + what);
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST(MlpKernelTest, SimdKernelsDoNotDependOnTheAlignmentOfTheBuffers) {
+  const std::vector<SimdKernelSet> sets = SimdKernelSets();
+  if (sets.empty()) GTEST_SKIP() << "no SIMD kernels compiled in";
+  struct LayerShape {
+    int in, out, n;
+  };
+  const std::vector<LayerShape> shapes = {{28, 64, 300}, {64, 64, 300}, {64, 1, 300},
+                                          {64, 2, 77},   {7, 3, 50},    {65, 9, 1000},
+                                          {2, 65, 13},   {16, 28, 256}};
+  for (const SimdKernelSet& set : sets) {
+    for (const LayerShape& shape : shapes) {
+      for (Activation activation : {Activation::kRelu, Activation::kTanh}) {
+        const int in = shape.in, out = shape.out, n = shape.n;
+        const std::ptrdiff_t ldx = in + 3, ldz = out + 1;
+        const std::vector<float> w = RandomMatrix(out, in, out, 1);
+        const std::vector<float> wt = RandomMatrix(in, out, in, 2);
+        const std::vector<float> b = RandomMatrix(out, 1, out, 3);
+        const std::vector<float> x = RandomMatrix(in, n, ldx, 4);
+        const std::vector<float> dz = RandomMatrix(out, n, ldz, 5);
+        const std::vector<float> dw0 = RandomMatrix(out * in, 1, out * in, 6);
+        const std::vector<float> db0 = RandomMatrix(out, 1, out, 7);
+        // Every result for the buffers copied to `shift` floats past a 64-byte boundary.
+        auto run = [&](int shift) {
+          auto place = [shift](const std::vector<float>& values, std::vector<float>* storage) {
+            storage->assign(values.size() + 32, 0.0f);
+            float* start = storage->data();
+            while (reinterpret_cast<std::uintptr_t>(start) % 64 != 0) ++start;
+            start += shift;
+            std::copy(values.begin(), values.end(), start);
+            return start;
+          };
+          std::vector<float> sw, swt, sb, sx, sdz, sz, sda, sdw, sdb;
+          const std::vector<float> zeros_z(ldz * n, 0.0f), zeros_x(ldx * n, 0.0f);
+          float* pw = place(w, &sw);
+          float* pwt = place(wt, &swt);
+          float* pb = place(b, &sb);
+          float* px = place(x, &sx);
+          float* pdz = place(dz, &sdz);
+          float* pz = place(zeros_z, &sz);
+          float* pda = place(zeros_x, &sda);
+          float* pdw = place(dw0, &sdw);
+          float* pdb = place(db0, &sdb);
+          set.forward(pw, pb, in, out, px, ldx, n, pz, ldz, activation);
+          set.input_grad(pwt, in, out, pdz, ldz, n, px, ldx, activation, pda, ldx);
+          set.weight_grad(pdz, ldz, px, ldx, in, out, n, pdw, pdb, true);
+          std::vector<float> results(pz, pz + ldz * n);
+          results.insert(results.end(), pda, pda + ldx * n);
+          results.insert(results.end(), pdw, pdw + in * out);
+          results.insert(results.end(), pdb, pdb + out);
+          set.weight_grad(pdz, ldz, px, ldx, in, out, n, pdw, pdb, false);
+          results.insert(results.end(), pdw, pdw + in * out);
+          results.insert(results.end(), pdb, pdb + out);
+          return results;
+        };
+        const std::vector<float> aligned = run(0);
+        for (int shift = 1; shift < 8; ++shift) {
+          const std::vector<float> shifted = run(shift);
+          ASSERT_EQ(shifted.size(), aligned.size());
+          EXPECT_EQ(std::memcmp(shifted.data(), aligned.data(), aligned.size() * sizeof(float)), 0)
+              << set.name << " in " << in << " out " << out << " n " << n << " "
+              << ActivationName(activation) << " shift " << shift;
+        }
+      }
+    }
+  }
+}
+
+TEST(MlpTest, SimdResultsDoNotDependOnTheAlignmentOfTheCallersBuffers) {
+  if (SimdKernels().empty()) GTEST_SKIP() << "no SIMD kernels compiled in";
+  const Mlp network = RandomNetwork(28, {64, 64}, 1, Activation::kRelu, 4);
+  const int batch = 3000;
+  const std::vector<float> input = RandomVector(batch * 28, 5);
+  const std::vector<float> output_gradient = RandomVector(batch, 6);
+  for (MlpKernel kernel : SimdKernels()) {
+    for (int threads : {1, 2}) {
+      auto run = [&](int shift) {
+        std::vector<float> storage(input.size() + output_gradient.size() + 64);
+        float* start = storage.data();
+        while (reinterpret_cast<std::uintptr_t>(start) % 64 != 0) ++start;
+        float* in = start + shift;
+        float* out_gradient = in + input.size() + shift;
+        std::copy(input.begin(), input.end(), in);
+        std::copy(output_gradient.begin(), output_gradient.end(), out_gradient);
+        MlpWorkspace workspace = MakeWorkspace(kernel, threads);
+        std::vector<float> output_storage(batch + 16);
+        float* output = output_storage.data() + shift;
+        network.Forward(in, batch, &workspace, output);
+        std::vector<float> gradient_storage(network.num_parameters() + 16, 0.5f);
+        float* gradient = gradient_storage.data() + shift;
+        std::vector<float> input_gradient(input.size() + 16);
+        network.Backward(in, out_gradient, batch, &workspace, gradient, GradientMode::kAccumulate,
+                         input_gradient.data() + (7 - shift));
+        std::vector<float> results(output, output + batch);
+        results.insert(results.end(), gradient, gradient + network.num_parameters());
+        results.insert(results.end(), input_gradient.data() + (7 - shift),
+                       input_gradient.data() + (7 - shift) + input.size());
+        return results;
+      };
+      const std::vector<float> first = run(0);
+      for (int shift = 1; shift < 8; ++shift) {
+        const std::vector<float> shifted = run(shift);
+        EXPECT_EQ(std::memcmp(shifted.data(), first.data(), first.size() * sizeof(float)), 0)
+            << MlpKernelName(kernel) << " threads " << threads << " shift " << shift;
       }
     }
   }
