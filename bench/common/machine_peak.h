@@ -15,49 +15,65 @@
 
 namespace rlsf::bench {
 
-// GFLOP/s of `threads` threads each running 12 independent chains of vector FMAs.
-inline double FmaCeilingGflops(int threads, long iterations = 20'000'000) {
+#if defined(__AVX512F__) || (defined(__AVX2__) && defined(__FMA__))
 #if defined(__AVX512F__)
-  using Vector = __m512;
-  constexpr int kLanes = 16;
-  auto fma = [](Vector a, Vector b, Vector c) { return _mm512_fmadd_ps(a, b, c); };
-  auto splat = [](float x) { return _mm512_set1_ps(x); };
-#elif defined(__AVX2__) && defined(__FMA__)
-  using Vector = __m256;
-  constexpr int kLanes = 8;
-  auto fma = [](Vector a, Vector b, Vector c) { return _mm256_fmadd_ps(a, b, c); };
-  auto splat = [](float x) { return _mm256_set1_ps(x); };
+inline constexpr int kFmaLanes = 16;
 #else
-  (void)threads;
-  (void)iterations;
-  return 0.0;  // no vector FMA on this build target
+inline constexpr int kFmaLanes = 8;
 #endif
+
+// 12 independent chains of vector FMAs, no memory traffic; returns a sum so that the loop stays.
+// A function of its own (noinline), not a lambda: inlined into the thread lambda, GCC 12 emitted
+// the same 12 FMAs a loop, yet they ran at a third of the rate on a Zen 3 machine (34 against
+// 100 GFLOP/s on one thread), which made the "ceiling" lower than what the MLP kernels reach.
+__attribute__((noinline)) inline float FmaChains(long iterations) {
+#if defined(__AVX512F__)
+  __m512 acc[12];
+  for (int i = 0; i < 12; ++i) acc[i] = _mm512_set1_ps(0.001f * static_cast<float>(i));
+  const __m512 x = _mm512_set1_ps(0.9999f), y = _mm512_set1_ps(0.0001f);
+  for (long k = 0; k < iterations; ++k) {
+#pragma GCC unroll 12
+    for (int i = 0; i < 12; ++i) acc[i] = _mm512_fmadd_ps(acc[i], x, y);
+  }
+#else
+  __m256 acc[12];
+  for (int i = 0; i < 12; ++i) acc[i] = _mm256_set1_ps(0.001f * static_cast<float>(i));
+  const __m256 x = _mm256_set1_ps(0.9999f), y = _mm256_set1_ps(0.0001f);
+  for (long k = 0; k < iterations; ++k) {
+#pragma GCC unroll 12
+    for (int i = 0; i < 12; ++i) acc[i] = _mm256_fmadd_ps(acc[i], x, y);
+  }
+#endif
+  float lanes[kFmaLanes];
+  float sum = 0.0f;
+  for (int i = 0; i < 12; ++i) {
+    std::memcpy(lanes, &acc[i], sizeof(lanes));
+    for (const float lane : lanes) sum += lane;
+  }
+  return sum;
+}
+#endif
+
+// GFLOP/s of `threads` threads each running FmaChains at once (0 when the build has no vector FMA).
+inline double FmaCeilingGflops(int threads, long iterations = 20'000'000) {
 #if defined(__AVX512F__) || (defined(__AVX2__) && defined(__FMA__))
   std::vector<float> sinks(static_cast<std::size_t>(threads));
-  auto work = [&](int t) {
-    Vector acc[12];
-    for (int i = 0; i < 12; ++i) acc[i] = splat(0.001f * static_cast<float>(i));
-    const Vector x = splat(0.9999f), y = splat(0.0001f);
-    for (long k = 0; k < iterations; ++k) {
-      for (Vector& a : acc) a = fma(a, x, y);
-    }
-    float lanes[kLanes];
-    float sum = 0.0f;
-    for (const Vector& a : acc) {
-      std::memcpy(lanes, &a, sizeof(lanes));
-      for (const float lane : lanes) sum += lane;
-    }
-    sinks[static_cast<std::size_t>(t)] = sum;
-  };
   const Stopwatch watch;
   std::vector<std::thread> workers;
-  for (int t = 1; t < threads; ++t) workers.emplace_back(work, t);
-  work(0);
+  for (int t = 1; t < threads; ++t) {
+    workers.emplace_back(
+        [&sinks, t, iterations] { sinks[static_cast<std::size_t>(t)] = FmaChains(iterations); });
+  }
+  sinks[0] = FmaChains(iterations);
   for (std::thread& worker : workers) worker.join();
   const double seconds = watch.ElapsedSeconds();
   volatile float keep = sinks[0];
   (void)keep;
-  return threads * static_cast<double>(iterations) * 12 * kLanes * 2 / seconds / 1e9;
+  return threads * static_cast<double>(iterations) * 12 * kFmaLanes * 2 / seconds / 1e9;
+#else
+  (void)threads;
+  (void)iterations;
+  return 0.0;  // no vector FMA on this build target
 #endif
 }
 
