@@ -184,7 +184,12 @@ interrupt() {  # interrupt DIR SIGNAL: start the sweep; SIGNAL once 2 to 5 runs 
     for _ in $(seq 1 100); do kill -0 -- -"$pid" 2>/dev/null || break; sleep 0.05; done
     scan "$1"
     done_runs=$finished
-    [ $signalled -eq 1 ] && [ "$done_runs" -lt 8 ] && return 0
+    # Missed when the runs in progress finished before the signal reached them (runs of 0.3 s):
+    # SIGINT must have stopped one, or the attempt is repeated.
+    if [ $signalled -eq 1 ] && [ "$done_runs" -lt 8 ] &&
+      { [ "$2" != INT ] || grep -q ": stopped runs/" "$1.err"; }; then
+      return 0
+    fi
     echo "interrupt $2: attempt $attempt missed the window ($done_runs runs finished)" >&2
   done
   fail "interrupt $2: could not stop the sweep with some but not all runs finished"
