@@ -30,6 +30,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench/common/machine_peak.h"
 #include "bench/mlp/reference_mlp.h"
 #include "core/mlp.h"
 #include "core/random.h"
@@ -152,62 +153,6 @@ Json VariantJson(const std::string& name, const std::vector<double>& seconds, do
 // ---------------------------------------------------------------------------------------------
 // GEMM peak.
 
-#if defined(__AVX512F__) || defined(__AVX2__)
-#if defined(__AVX512F__)
-constexpr int kFmaLanes = 16;
-#else
-constexpr int kFmaLanes = 8;
-#endif
-
-// 12 independent chains of vector FMAs (no memory traffic); returns a sum so that the loop stays.
-__attribute__((noinline)) float FmaChains(long iterations) {
-#if defined(__AVX512F__)
-  __m512 acc[12];
-  for (int i = 0; i < 12; ++i) acc[i] = _mm512_set1_ps(0.001f * i);
-  const __m512 x = _mm512_set1_ps(0.9999f), y = _mm512_set1_ps(0.0001f);
-  for (long k = 0; k < iterations; ++k) {
-#pragma GCC unroll 12
-    for (int i = 0; i < 12; ++i) acc[i] = _mm512_fmadd_ps(acc[i], x, y);
-  }
-  float lanes[16], sum = 0;  // (not _mm512_reduce_add_ps: GCC 12 warns inside it)
-  for (int i = 0; i < 12; ++i) {
-    _mm512_storeu_ps(lanes, acc[i]);
-    for (float lane : lanes) sum += lane;
-  }
-  return sum;
-#else
-  __m256 acc[12];
-  for (int i = 0; i < 12; ++i) acc[i] = _mm256_set1_ps(0.001f * i);
-  const __m256 x = _mm256_set1_ps(0.9999f), y = _mm256_set1_ps(0.0001f);
-  for (long k = 0; k < iterations; ++k) {
-#pragma GCC unroll 12
-    for (int i = 0; i < 12; ++i) acc[i] = _mm256_fmadd_ps(acc[i], x, y);
-  }
-  float lanes[8], sum = 0;
-  for (int i = 0; i < 12; ++i) {
-    _mm256_storeu_ps(lanes, acc[i]);
-    for (float lane : lanes) sum += lane;
-  }
-  return sum;
-#endif
-}
-
-// The FMA ceiling of `threads` threads at once, in GFLOP/s.
-double FmaLoopGflops(int threads, long iterations = 50'000'000) {
-  std::vector<float> sinks(threads);
-  Stopwatch watch;
-  std::vector<std::thread> workers;
-  for (int t = 1; t < threads; ++t) {
-    workers.emplace_back([&sinks, t, iterations] { sinks[t] = FmaChains(iterations); });
-  }
-  sinks[0] = FmaChains(iterations);
-  for (std::thread& worker : workers) worker.join();
-  const double seconds = watch.ElapsedSeconds();
-  if (sinks[0] == 12345.0f) std::fprintf(stderr, " ");
-  return threads * static_cast<double>(iterations) * 12 * kFmaLanes * 2 / seconds / 1e9;
-}
-#endif
-
 // What the machine (shared) gave at the time of a case: a ~20 ms FMA loop on 1 and on `threads`
 // threads, once a repetition. Beside an idle machine's fma_loop figures it shows how far another
 // process slowed a case down (2-thread figures suffer first).
@@ -216,8 +161,8 @@ class MachineProbe {
   explicit MachineProbe(int threads) : threads_(threads) {}
   void Sample() {
 #if defined(__AVX512F__) || defined(__AVX2__)
-    one_.push_back(FmaLoopGflops(1, 10'000'000));
-    if (threads_ > 1) all_.push_back(FmaLoopGflops(threads_, 10'000'000));
+    one_.push_back(rlsf::bench::FmaCeilingGflops(1, 10'000'000));
+    if (threads_ > 1) all_.push_back(rlsf::bench::FmaCeilingGflops(threads_, 10'000'000));
 #endif
   }
   Json ToJson() const {
@@ -268,7 +213,7 @@ Json GemmPeak(const Options& options, int threads) {
 #if defined(__AVX512F__) || defined(__AVX2__)
   for (int t = 1; t <= threads; ++t) {
     std::vector<double> rates;
-    for (int r = 0; r < 3; ++r) rates.push_back(FmaLoopGflops(t));
+    for (int r = 0; r < 3; ++r) rates.push_back(rlsf::bench::FmaCeilingGflops(t, 50'000'000));
     result["fma_loop_" + std::to_string(t) + (t > 1 ? "threads" : "thread") + "_gflops_median"] =
         Median(rates);
   }
