@@ -535,12 +535,15 @@ std::string RenderPng(const MarkerChart& chart, ImageSize size) {
         cairo_set_line_width(cr, 1.0);
         cairo_stroke(cr);
         // The label on a faint white box, readable over the bars and lines.
+        // Right of the point, or left of it where it would run past the frame.
         const double label_width = TextWidth(cr, m.label, 12.0);
+        const double text_x =
+            px + 8.0 + label_width > frame.right ? px - 8.0 - label_width : px + 8.0;
         cairo_set_source_rgba(cr, 1.0, 1.0, 1.0, 0.75);
-        cairo_rectangle(cr, px + 6.0, py - 21.0, label_width + 4.0, 17.0);
+        cairo_rectangle(cr, text_x - 2.0, py - 21.0, label_width + 4.0, 17.0);
         cairo_fill(cr);
         cairo_set_source_rgb(cr, 0.12, 0.12, 0.12);
-        ShowText(cr, px + 8.0, py - 8.0, m.label, 12.0);
+        ShowText(cr, text_x, py - 8.0, m.label, 12.0);
       }
     }
     cairo_restore(cr);
