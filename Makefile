@@ -16,7 +16,7 @@ configure:
 build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
-# The default job, the RLSF demo on Point Circle (about 2 minutes on 2 cores): RLSF, which never
+# The default job, the RLSF demo on Point Circle (2 to 3 minutes on 2 cores): RLSF, which never
 # sees the cost and learns it from an oracle's labels on segments of novel trajectories, then
 # PPO-Lagrangian with the true cost on the same settings (its upper bound); the learnt unsafe region
 # beside the true one (cost_map.png), and the two runs compared. Each demo gets its own folder.
