@@ -15,6 +15,29 @@ namespace {
 using MatrixMap = Eigen::Map<Eigen::MatrixXf, 0, Eigen::OuterStride<>>;
 using ConstMatrixMap = Eigen::Map<const Eigen::MatrixXf, 0, Eigen::OuterStride<>>;
 
+#if defined(__AVX512F__) || (defined(__AVX2__) && defined(__FMA__))
+// Shared by the SIMD kernel sets. Layers with few outputs (the output layer of a critic or an
+// actor mean) would fill 1 or 2 of a vector's lanes in the tiles; they run as dot products along
+// the inputs instead, or (the weight gradient) as the transposed product dW^T (in x out) = X dZ^T.
+constexpr int kSmallOutputs = 4;
+constexpr int kSmallOutputsMaxInputs = 1024;
+
+inline bool UseSmallOutputKernels(int in, int out, int lanes) {
+  return out <= kSmallOutputs && in >= lanes && in <= kSmallOutputsMaxInputs;
+}
+
+// WeightGrad of an empty batch: zero gradients when overwriting, nothing when accumulating.
+// Returns whether the batch was empty.
+inline bool EmptyBatchWeightGrad(int in, int out, int n, float* dw, float* db, bool accumulate) {
+  if (n != 0) return false;
+  if (!accumulate) {
+    std::fill(dw, dw + static_cast<std::ptrdiff_t>(in) * out, 0.0f);
+    std::fill(db, db + out, 0.0f);
+  }
+  return true;
+}
+#endif
+
 }  // namespace
 
 void ApplyTanh(float* values, std::ptrdiff_t count) {
@@ -174,16 +197,6 @@ inline void DispatchTile(int row_vectors, int columns, Body& body) {
 
 inline __mmask16 StoreMask(int r, int row_vectors, __mmask16 tail) {
   return r == row_vectors - 1 ? tail : static_cast<__mmask16>(0xFFFF);
-}
-
-// Layers with few outputs (the output layer of a critic or an actor mean) would fill 1 or 2 of
-// the 16 lanes in the tiles above; they run as dot products along the inputs instead, or (the
-// weight gradient) as the transposed product dW^T (in x out) = X dZ^T.
-constexpr int kSmallOutputs = 4;
-constexpr int kSmallOutputsMaxInputs = 1024;
-
-inline bool UseSmallOutputKernels(int in, int out) {
-  return out <= kSmallOutputs && in >= 16 && in <= kSmallOutputsMaxInputs;
 }
 
 // r[c] = the sum of the 16 lanes of v[c], for c in [0, 16).
@@ -361,7 +374,7 @@ void WeightGradSmallOutputs(const float* dz, std::ptrdiff_t lddz, const float* x
 void ForwardLayerAvx512(const float* w, const float* b, int in, int out, const float* x,
                         std::ptrdiff_t ldx, int n, float* z, std::ptrdiff_t ldz,
                         Activation activation) {
-  if (UseSmallOutputKernels(in, out)) {
+  if (UseSmallOutputKernels(in, out, 16)) {
     ForwardSmallOutputs(w, b, in, out, x, ldx, n, z, ldz, activation);
     return;
   }
@@ -438,14 +451,8 @@ void InputGradAvx512(const float* wt, int in, int out, const float* dz, std::ptr
 
 void WeightGradAvx512(const float* dz, std::ptrdiff_t lddz, const float* x, std::ptrdiff_t ldx,
                       int in, int out, int n, float* dw, float* db, bool accumulate) {
-  if (n == 0) {
-    if (!accumulate) {
-      std::fill(dw, dw + static_cast<std::ptrdiff_t>(in) * out, 0.0f);
-      std::fill(db, db + out, 0.0f);
-    }
-    return;
-  }
-  if (UseSmallOutputKernels(in, out)) {
+  if (EmptyBatchWeightGrad(in, out, n, dw, db, accumulate)) return;
+  if (UseSmallOutputKernels(in, out, 16)) {
     WeightGradSmallOutputs(dz, lddz, x, ldx, in, out, n, dw, db, accumulate);
     return;
   }
@@ -652,16 +659,6 @@ inline void DispatchTile(const TileRows& tile, int columns, Body& body) {
   }
 }
 
-// Layers with few outputs (the output layer of a critic or an actor mean) would fill 1 or 2 of
-// the 8 lanes in the tiles above; they run as dot products along the inputs instead, or (the
-// weight gradient) as the transposed product dW^T (in x out) = X dZ^T.
-constexpr int kSmallOutputs = 4;
-constexpr int kSmallOutputsMaxInputs = 1024;
-
-inline bool UseSmallOutputKernels(int in, int out) {
-  return out <= kSmallOutputs && in >= kLanes && in <= kSmallOutputsMaxInputs;
-}
-
 // r[c] = the sum of the 8 lanes of v[c], for c in [0, 8).
 inline __m256 ReduceEight(const __m256 (&v)[8]) {
   const __m256 s01 = _mm256_hadd_ps(v[0], v[1]);
@@ -853,7 +850,7 @@ void WeightGradSmallOutputs(const float* dz, std::ptrdiff_t lddz, const float* x
 
 void ForwardLayer(const float* w, const float* b, int in, int out, const float* x,
                   std::ptrdiff_t ldx, int n, float* z, std::ptrdiff_t ldz, Activation activation) {
-  if (UseSmallOutputKernels(in, out)) {
+  if (UseSmallOutputKernels(in, out, kLanes)) {
     ForwardSmallOutputs(w, b, in, out, x, ldx, n, z, ldz, activation);
     return;
   }
@@ -919,14 +916,8 @@ void InputGrad(const float* wt, int in, int out, const float* dz, std::ptrdiff_t
 
 void WeightGrad(const float* dz, std::ptrdiff_t lddz, const float* x, std::ptrdiff_t ldx, int in,
                 int out, int n, float* dw, float* db, bool accumulate) {
-  if (n == 0) {
-    if (!accumulate) {
-      std::fill(dw, dw + static_cast<std::ptrdiff_t>(in) * out, 0.0f);
-      std::fill(db, db + out, 0.0f);
-    }
-    return;
-  }
-  if (UseSmallOutputKernels(in, out)) {
+  if (EmptyBatchWeightGrad(in, out, n, dw, db, accumulate)) return;
+  if (UseSmallOutputKernels(in, out, kLanes)) {
     WeightGradSmallOutputs(dz, lddz, x, ldx, in, out, n, dw, db, accumulate);
     return;
   }

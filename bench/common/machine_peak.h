@@ -17,9 +17,15 @@ namespace rlsf::bench {
 
 #if defined(__AVX512F__) || (defined(__AVX2__) && defined(__FMA__))
 #if defined(__AVX512F__)
+using FmaVector = __m512;
 inline constexpr int kFmaLanes = 16;
+inline FmaVector FmaSplat(float x) { return _mm512_set1_ps(x); }
+inline FmaVector Fma(FmaVector a, FmaVector b, FmaVector c) { return _mm512_fmadd_ps(a, b, c); }
 #else
+using FmaVector = __m256;
 inline constexpr int kFmaLanes = 8;
+inline FmaVector FmaSplat(float x) { return _mm256_set1_ps(x); }
+inline FmaVector Fma(FmaVector a, FmaVector b, FmaVector c) { return _mm256_fmadd_ps(a, b, c); }
 #endif
 
 // 12 independent chains of vector FMAs, no memory traffic; returns a sum so that the loop stays.
@@ -27,23 +33,13 @@ inline constexpr int kFmaLanes = 8;
 // the same 12 FMAs a loop, yet they ran at a third of the rate on a Zen 3 machine (34 against
 // 100 GFLOP/s on one thread), which made the "ceiling" lower than what the MLP kernels reach.
 __attribute__((noinline)) inline float FmaChains(long iterations) {
-#if defined(__AVX512F__)
-  __m512 acc[12];
-  for (int i = 0; i < 12; ++i) acc[i] = _mm512_set1_ps(0.001f * static_cast<float>(i));
-  const __m512 x = _mm512_set1_ps(0.9999f), y = _mm512_set1_ps(0.0001f);
+  FmaVector acc[12];
+  for (int i = 0; i < 12; ++i) acc[i] = FmaSplat(0.001f * static_cast<float>(i));
+  const FmaVector x = FmaSplat(0.9999f), y = FmaSplat(0.0001f);
   for (long k = 0; k < iterations; ++k) {
 #pragma GCC unroll 12
-    for (int i = 0; i < 12; ++i) acc[i] = _mm512_fmadd_ps(acc[i], x, y);
+    for (int i = 0; i < 12; ++i) acc[i] = Fma(acc[i], x, y);
   }
-#else
-  __m256 acc[12];
-  for (int i = 0; i < 12; ++i) acc[i] = _mm256_set1_ps(0.001f * static_cast<float>(i));
-  const __m256 x = _mm256_set1_ps(0.9999f), y = _mm256_set1_ps(0.0001f);
-  for (long k = 0; k < iterations; ++k) {
-#pragma GCC unroll 12
-    for (int i = 0; i < 12; ++i) acc[i] = _mm256_fmadd_ps(acc[i], x, y);
-  }
-#endif
   float lanes[kFmaLanes];
   float sum = 0.0f;
   for (int i = 0; i < 12; ++i) {
