@@ -21,6 +21,7 @@ inline nlohmann::json SummaryJson(const solvers::Summary& summary) {
           {"evaluations", summary.evaluations},
           {"initial_objective", Number(summary.initial_objective)},
           {"final_objective", Number(summary.final_objective)},
+          {"objectives_estimated", summary.objectives_estimated},
           {"max_constraint_violation", Number(summary.max_constraint_violation)},
           {"native_status", summary.native_status_name},
           {"wall_seconds", summary.wall_seconds}};

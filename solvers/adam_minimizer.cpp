@@ -65,26 +65,34 @@ void AdamMinimizer::DoMinimize(const Options& options, const Problem& problem, E
 
   summary->termination = TerminationType::kMaxIterations;
   summary->message = fmt::format("completed {} steps", options.max_iterations);
+  // One minibatch of sample indices, from independent draws or the shuffled epochs.
+  auto draw = [&] {
+    for (std::int64_t& index : minibatch) {
+      if (adam.shuffle_epochs) {
+        if (state.epoch_position >= samples) {
+          for (std::int64_t i = samples - 1; i > 0; --i) {
+            std::swap(state.epoch_order[i],
+                      state.epoch_order[rng.UniformInt(static_cast<std::uint64_t>(i + 1))]);
+          }
+          state.epoch_position = 0;
+        }
+        index = state.epoch_order[state.epoch_position++];
+      } else {
+        index = static_cast<std::int64_t>(rng.UniformInt(static_cast<std::uint64_t>(samples)));
+      }
+    }
+  };
+  // Without full evaluations at the ends (Minimize sets objectives_estimated), the summary's
+  // objectives are the first minibatch's and the last minibatch's again at the final point.
+  const bool estimate_ends = stochastic && summary->objectives_estimated;
   int iteration = 0;
   for (; iteration < options.max_iterations; ++iteration) {
     double objective = 0.0;
     bool ok;
     if (stochastic) {
-      for (std::int64_t& index : minibatch) {
-        if (adam.shuffle_epochs) {
-          if (state.epoch_position >= samples) {
-            for (std::int64_t i = samples - 1; i > 0; --i) {
-              std::swap(state.epoch_order[i],
-                        state.epoch_order[rng.UniformInt(static_cast<std::uint64_t>(i + 1))]);
-            }
-            state.epoch_position = 0;
-          }
-          index = state.epoch_order[state.epoch_position++];
-        } else {
-          index = static_cast<std::int64_t>(rng.UniformInt(static_cast<std::uint64_t>(samples)));
-        }
-      }
+      draw();
       ok = evaluator.Samples(x->data(), minibatch, &objective, gradient.data());
+      if (ok && iteration == 0 && estimate_ends) summary->initial_objective = objective;
     } else {
       ok = evaluator.Objective(x->data(), &objective, gradient.data());
     }
@@ -111,6 +119,14 @@ void AdamMinimizer::DoMinimize(const Options& options, const Problem& problem, E
     if (!evaluator.EndIteration(iteration + 1, objective, 0.0)) {
       ++iteration;
       break;
+    }
+  }
+  if (estimate_ends && !evaluator.failed()) {
+    if (iteration == 0) draw();  // no step taken: no minibatch drawn yet
+    double objective = 0.0;
+    if (evaluator.Samples(x->data(), minibatch, &objective, gradient.data())) {
+      summary->final_objective = objective;
+      if (iteration == 0) summary->initial_objective = objective;
     }
   }
   if (evaluator.failed() && evaluator.last_finite_x().size() == n) *x = evaluator.last_finite_x();

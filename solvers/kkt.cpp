@@ -37,7 +37,7 @@ double ResidualOffActiveBounds(Eigen::VectorXd residual, const PointAnalysis& po
 
 }  // namespace
 
-PointAnalysis AnalyzePoint(const Problem& problem, const Eigen::VectorXd& x) {
+PointAnalysis AnalyzePoint(const Problem& problem, const Eigen::VectorXd& x, bool with_gradient) {
   PointAnalysis point;
   const int n = problem.NumParameters();
   const int m_in = problem.NumInequalityConstraints();
@@ -50,7 +50,8 @@ PointAnalysis AnalyzePoint(const Problem& problem, const Eigen::VectorXd& x) {
   point.upper.resize(n);
   problem.Bounds(point.lower.data(), point.upper.data());
   try {
-    bool ok = problem.Evaluate(x.data(), &point.objective, point.gradient.data());
+    bool ok = problem.Evaluate(x.data(), &point.objective,
+                               with_gradient ? point.gradient.data() : nullptr);
     if (ok && m_in > 0)
       ok = problem.EvaluateInequalities(x.data(), point.inequalities.data(), jin.data());
     if (ok && m_eq > 0)
@@ -71,6 +72,16 @@ PointAnalysis AnalyzePoint(const Problem& problem, const Eigen::VectorXd& x) {
   }
   point.max_constraint_violation = point.evaluated ? violation : std::nan("");
   return point;
+}
+
+double BoundViolation(const Problem& problem, const Eigen::VectorXd& x) {
+  if (!problem.HasBounds()) return 0.0;
+  const int n = problem.NumParameters();
+  Eigen::VectorXd lower(n), upper(n);
+  problem.Bounds(lower.data(), upper.data());
+  double violation = 0.0;
+  for (int i = 0; i < n; ++i) violation = std::max({violation, lower[i] - x[i], x[i] - upper[i]});
+  return violation;
 }
 
 KktEstimate EstimateMultipliers(const PointAnalysis& point, const Eigen::VectorXd& x,

@@ -19,8 +19,14 @@ struct PointAnalysis {
   double max_constraint_violation = 0.0;  // over g+, |h| and the bounds
 };
 
-// Evaluates everything at x; exceptions from the problem count as a failed evaluation.
-PointAnalysis AnalyzePoint(const Problem& problem, const Eigen::VectorXd& x);
+// Evaluates everything at x; exceptions from the problem count as a failed evaluation. Without
+// `with_gradient` the objective's gradient is not asked for (it stays zero), which for a loss
+// over many samples saves its backward pass.
+PointAnalysis AnalyzePoint(const Problem& problem, const Eigen::VectorXd& x,
+                           bool with_gradient = true);
+
+// The largest amount by which x leaves the problem's bounds (0 inside them, or without bounds).
+double BoundViolation(const Problem& problem, const Eigen::VectorXd& x);
 
 struct KktEstimate {
   Eigen::VectorXd inequality_multipliers;  // >= 0; zero for inactive rows

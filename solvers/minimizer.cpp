@@ -60,10 +60,10 @@ bool Summary::IsSolutionUsable() const {
 }
 
 std::string Summary::BriefReport() const {
-  std::string report =
-      fmt::format("{}: {} ({}), f {:.10g} -> {:.10g}, {} iterations, {} evaluations, {:.3g} s",
-                  backend, TerminationTypeName(termination), message, initial_objective,
-                  final_objective, iterations, evaluations, wall_seconds);
+  std::string report = fmt::format(
+      "{}: {} ({}), f {:.10g} -> {:.10g}{}, {} iterations, {} evaluations, {:.3g} s", backend,
+      TerminationTypeName(termination), message, initial_objective, final_objective,
+      objectives_estimated ? " (minibatch estimates)" : "", iterations, evaluations, wall_seconds);
   if (!std::isnan(max_constraint_violation) && max_constraint_violation != 0.0) {
     report += fmt::format(", max violation {:.3g}", max_constraint_violation);
   }
@@ -149,7 +149,20 @@ void Minimizer::Minimize(const Options& options, const Problem& problem, Eigen::
   summary->backend = name();
   summary->iterations = 0;
   summary->evaluations = 0;
-  const PointAnalysis start = AnalyzePoint(problem, *x);
+  const bool stochastic =
+      capabilities().stochastic && options.adam.minibatch_size > 0 && problem.NumSamples() > 0;
+  if (stochastic && !options.evaluate_stochastic_ends) {
+    // No full pass: the backend reports its minibatch estimates (a stochastic backend takes no
+    // constraints, only bounds, and keeps x within them).
+    summary->objectives_estimated = true;
+    DoMinimize(options, problem, x, summary);
+    summary->max_constraint_violation = BoundViolation(problem, *x);
+    summary->wall_seconds = stopwatch.ElapsedSeconds();
+    return;
+  }
+  // The gradient at the ends serves only the multipliers of a constrained problem.
+  const bool with_gradient = problem.IsConstrained();
+  const PointAnalysis start = AnalyzePoint(problem, *x, with_gradient);
   summary->initial_objective = start.evaluated ? start.objective : std::nan("");
   if (!start.evaluated) {
     summary->termination = TerminationType::kNumericalFailure;
@@ -159,22 +172,24 @@ void Minimizer::Minimize(const Options& options, const Problem& problem, Eigen::
     return;
   }
 
+  PointAnalysis end;
   if (options.return_best_point && !problem.IsConstrained()) {
     const BestPointTracker tracker(problem);
     DoMinimize(options, tracker, x, summary);
-    const PointAnalysis last = AnalyzePoint(problem, *x);
+    end = AnalyzePoint(problem, *x, with_gradient);
     if (tracker.best_x().size() == x->size() &&
-        (!last.evaluated || tracker.best() < last.objective)) {
+        (!end.evaluated || tracker.best() < end.objective)) {
       summary->message += fmt::format(
           "; returned the best point evaluated (f = {:.10g}; the backend ended at f = {:.10g})",
-          tracker.best(), last.evaluated ? last.objective : std::nan(""));
+          tracker.best(), end.evaluated ? end.objective : std::nan(""));
       *x = tracker.best_x();
+      end = AnalyzePoint(problem, *x, with_gradient);
     }
   } else {
     DoMinimize(options, problem, x, summary);
+    end = AnalyzePoint(problem, *x, with_gradient);
   }
 
-  const PointAnalysis end = AnalyzePoint(problem, *x);
   summary->final_objective = end.evaluated ? end.objective : std::nan("");
   summary->max_constraint_violation = end.max_constraint_violation;
   if (!end.evaluated && summary->termination != TerminationType::kNumericalFailure &&

@@ -76,6 +76,12 @@ struct Options {
   // evaluated (a quasi-Newton step gone astray on a nonconvex problem), return the best one and
   // say so in the message. Minibatch evaluations are estimates and are not tracked.
   bool return_best_point = true;
+  // A stochastic solve (Adam on minibatches) still evaluates the full objective at the start and
+  // at the end: two passes over every sample, for Summary::initial_objective and final_objective
+  // and the check that the start is finite. false skips them: the summary then reports minibatch
+  // estimates (the first minibatch at the start; the last minibatch again at the final point) and
+  // says so in Summary::objectives_estimated. Deterministic solves always evaluate both ends.
+  bool evaluate_stochastic_ends = true;
 
   struct Adam {
     double learning_rate = 1e-3;
@@ -112,6 +118,8 @@ struct Summary {
   int evaluations = -1;  // objective evaluations
   double initial_objective = std::numeric_limits<double>::quiet_NaN();
   double final_objective = std::numeric_limits<double>::quiet_NaN();
+  // initial_objective and final_objective are minibatch estimates (evaluate_stochastic_ends off).
+  bool objectives_estimated = false;
   double max_constraint_violation = std::numeric_limits<double>::quiet_NaN();
   Eigen::VectorXd inequality_multipliers;  // >= 0, one per g row (Lagrangian f + mu'g + nu'h)
   Eigen::VectorXd equality_multipliers;    // one per h row

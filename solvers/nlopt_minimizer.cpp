@@ -100,6 +100,16 @@ class NloptMinimizer : public Backend {
 
 void NloptMinimizer::DoMinimize(const Options& options, const Problem& problem, Eigen::VectorXd* x,
                                 Summary* summary) const {
+  // NLopt has no iterations, only evaluations: an iteration budget caps them too. A budget of 0
+  // means no evaluation (NLopt would read 0 as no limit).
+  const int budget = std::min(options.max_evaluations, options.max_iterations);
+  if (budget <= 0) {
+    summary->iterations = 0;
+    summary->evaluations = 0;
+    summary->termination = TerminationType::kMaxIterations;
+    summary->message = "a budget of 0 evaluations: nothing done";
+    return;
+  }
   const unsigned n = static_cast<unsigned>(problem.NumParameters());
   const nlopt_algorithm algorithm = algorithm_ == NloptAlgorithm::kLbfgs   ? NLOPT_LD_LBFGS
                                     : algorithm_ == NloptAlgorithm::kSlsqp ? NLOPT_LD_SLSQP
@@ -131,8 +141,7 @@ void NloptMinimizer::DoMinimize(const Options& options, const Problem& problem, 
   }
   nlopt_set_ftol_rel(opt, options.function_tolerance);
   nlopt_set_xtol_rel(opt, options.parameter_tolerance);
-  // NLopt has no iterations, only evaluations: an iteration budget caps them too.
-  nlopt_set_maxeval(opt, std::min(options.max_evaluations, options.max_iterations));
+  nlopt_set_maxeval(opt, budget);
   if (options.time_limit_seconds > 0.0) nlopt_set_maxtime(opt, options.time_limit_seconds);
   if (algorithm_ == NloptAlgorithm::kLbfgs) {
     nlopt_set_vector_storage(opt, static_cast<unsigned>(options.lbfgs.memory));

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
+#include <span>
 
 #include "solvers/example_problems.h"
 #include "solvers/minimizer.h"
@@ -147,6 +149,80 @@ TEST(AdamTest, ShuffledEpochsVisitEverySampleOncePerEpoch) {
   // Not the identity order every epoch.
   EXPECT_NE(std::vector<std::int64_t>(problem.seen.begin(), problem.seen.begin() + 10),
             std::vector<std::int64_t>(problem.seen.begin() + 10, problem.seen.begin() + 20));
+}
+
+// Counts the full evaluations (and those that asked for a gradient) of the problem it wraps.
+class EvaluationCounter : public Problem {
+ public:
+  explicit EvaluationCounter(const Problem& inner) : inner_(inner) {}
+  std::string Name() const override { return inner_.Name(); }
+  int NumParameters() const override { return inner_.NumParameters(); }
+  bool Evaluate(const double* x, double* objective, double* gradient) const override {
+    ++full;
+    if (gradient != nullptr) ++full_with_gradient;
+    return inner_.Evaluate(x, objective, gradient);
+  }
+  std::int64_t NumSamples() const override { return inner_.NumSamples(); }
+  bool EvaluateSamples(const double* x, std::span<const std::int64_t> samples, double* objective,
+                       double* gradient) const override {
+    ++minibatches;
+    return inner_.EvaluateSamples(x, samples, objective, gradient);
+  }
+  mutable int full = 0, full_with_gradient = 0, minibatches = 0;
+
+ private:
+  const Problem& inner_;
+};
+
+TEST(AdamTest, WithoutEndEvaluationsTheSummaryReportsMinibatchEstimates) {
+  const ExampleProblem example = StochasticLeastSquares(2000, 10, 11);
+  const Options options = AdamOptions(300, 64);
+  // By default: the full objective at both ends, without its gradient (unconstrained).
+  const EvaluationCounter exact(*example.problem);
+  Eigen::VectorXd x_exact = example.start;
+  Summary with_ends;
+  CreateMinimizer("adam")->Minimize(options, exact, &x_exact, &with_ends);
+  EXPECT_EQ(exact.full, 2);
+  EXPECT_EQ(exact.full_with_gradient, 0);
+  EXPECT_EQ(exact.minibatches, 300);
+  EXPECT_FALSE(with_ends.objectives_estimated);
+
+  Options estimated = options;
+  estimated.evaluate_stochastic_ends = false;
+  const EvaluationCounter counted(*example.problem);
+  Eigen::VectorXd x = example.start;
+  Summary summary;
+  CreateMinimizer("adam")->Minimize(estimated, counted, &x, &summary);
+  EXPECT_EQ(counted.full, 0);
+  EXPECT_EQ(counted.minibatches, 301);  // the steps, and the last minibatch at the final point
+  EXPECT_EQ(summary.evaluations, 301);
+  EXPECT_TRUE(summary.objectives_estimated);
+  EXPECT_NE(summary.BriefReport().find("minibatch estimates"), std::string::npos);
+  EXPECT_EQ(summary.termination, TerminationType::kMaxIterations) << summary.BriefReport();
+  EXPECT_EQ(x, x_exact);  // the same steps, bit for bit
+  // Estimates of the same quantities: within the minibatch noise of the exact ends (the start
+  // is far from the solution, so the relative noise of a 64-row mean is small there).
+  ASSERT_TRUE(std::isfinite(summary.initial_objective));
+  ASSERT_TRUE(std::isfinite(summary.final_objective));
+  EXPECT_NEAR(summary.initial_objective, with_ends.initial_objective,
+              0.5 * with_ends.initial_objective);
+  EXPECT_LT(summary.final_objective, 0.5 * summary.initial_objective);
+}
+
+TEST(ZeroBudgetTest, EveryBackendReturnsTheStartUnchanged) {
+  const ExampleProblem example = Rosenbrock(2);
+  for (const BackendInfo& info : ListBackends()) {
+    if (!info.available) continue;
+    Options options;
+    options.max_iterations = 0;
+    Eigen::VectorXd x = example.start;
+    Summary summary;
+    CreateMinimizer(info.name)->Minimize(options, *example.problem, &x, &summary);
+    EXPECT_EQ(x, example.start) << info.name;
+    EXPECT_EQ(summary.iterations, 0) << info.name;
+    EXPECT_EQ(summary.initial_objective, summary.final_objective) << info.name;
+    EXPECT_TRUE(summary.IsSolutionUsable()) << info.name << ": " << summary.BriefReport();
+  }
 }
 
 }  // namespace
