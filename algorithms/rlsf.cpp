@@ -322,6 +322,7 @@ void RlsfLoop::FitClassifier() {
     options.solver_options.adam.gradient_norm_clip = c.gradient_norm_clip;
     options.solver_options.adam.seed = DeriveSeed(config_.seed, "classifier.minibatches");
   }
+  options.evaluate_mle_loss = false;  // only the surrogate is reported (fit_loss)
   const cl::FitResult result = cl::Fit(cost_.model.get(), data, options, &adam_states_);
   if (!result.ok()) {
     throw InputError("classifier.solver", c.solver,

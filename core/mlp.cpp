@@ -241,6 +241,16 @@ MlpWorkspace::MlpWorkspace(const Options& options)
 
 MlpWorkspace::~MlpWorkspace() = default;
 
+void MlpWorkspace::ParallelFor(std::size_t n,
+                               const std::function<void(std::size_t, std::size_t)>& fn) {
+  if (num_threads_ == 1 || n < 2) {
+    if (n > 0) fn(0, n);
+    return;
+  }
+  if (pool_ == nullptr) pool_ = std::make_unique<ThreadPool>(num_threads_);
+  pool_->ParallelFor(n, fn);
+}
+
 template <typename Chunk>
 void MlpWorkspace::RunChunks(int threads, int count, Chunk& chunk) {
   if (threads == 1) {

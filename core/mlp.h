@@ -27,6 +27,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <iosfwd>
 #include <memory>
 #include <span>
@@ -96,6 +97,10 @@ class MlpWorkspace {
 
   int num_threads() const { return num_threads_; }
   MlpKernel kernel() const { return kernel_; }  // resolved, never kAuto
+
+  // Calls fn(begin, end) on up to num_threads() contiguous parts of [0, n) on this workspace's
+  // threads (the caller's included), for work around a Forward or Backward: not during one.
+  void ParallelFor(std::size_t n, const std::function<void(std::size_t, std::size_t)>& fn);
 
  private:
   friend class Mlp;

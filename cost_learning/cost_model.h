@@ -7,6 +7,8 @@
 // finite state spaces), mlp (core/mlp.h, float, batched), ensemble (members of one kind; p_safe is
 // their mean, the inferred cost their majority vote).
 
+#include <cstddef>
+#include <functional>
 #include <iosfwd>
 #include <memory>
 #include <span>
@@ -35,6 +37,13 @@ class CostModel {
   // sum_i dlogits[i] * f(x_i) with respect to the parameters to `gradient` (num_parameters()).
   virtual void AccumulateGradient(const float* features, int n, const float* dlogits,
                                   double* gradient) = 0;
+
+  // Calls fn(begin, end) on contiguous parts of [0, n) that cover it once, on the model's own
+  // threads where it has them (serially otherwise), for work beside Logits and
+  // AccumulateGradient (never during them).
+  virtual void ParallelFor(std::size_t n, const std::function<void(std::size_t, std::size_t)>& fn) {
+    if (n > 0) fn(0, n);
+  }
 
   virtual std::unique_ptr<CostModel> Clone() const = 0;
   // Binary form: a kind tag then the model's own data. ReadCostModel restores any kind.
@@ -118,6 +127,10 @@ class MlpModel : public CostModel {
   void Logits(const float* features, int n, float* logits) override;
   void AccumulateGradient(const float* features, int n, const float* dlogits,
                           double* gradient) override;
+  void ParallelFor(std::size_t n,
+                   const std::function<void(std::size_t, std::size_t)>& fn) override {
+    workspace_.ParallelFor(n, fn);
+  }
   std::unique_ptr<CostModel> Clone() const override;
   void Write(std::ostream& out) const override;
   static std::unique_ptr<MlpModel> Read(std::istream& in);

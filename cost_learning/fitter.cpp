@@ -43,6 +43,9 @@ FitOptions ReferenceFitOptions(const std::string& solver) {
     options.solver_options.adam.learning_rate = 1e-3;
     options.solver_options.adam.minibatch_size = 8192;
     options.solver_options.adam.gradient_norm_clip = 1.0;
+    // As the reference's training function: no pass over all the data before and after the
+    // steps (the summary's objectives are minibatch estimates; FitResult's losses are exact).
+    options.solver_options.evaluate_stochastic_ends = false;
   } else {
     options.solver_options.function_tolerance = 1e-12;
     options.solver_options.gradient_tolerance = 1e-9;
@@ -170,30 +173,33 @@ bool FitProblem::EvaluateSamples(const double* x, std::span<const std::int64_t> 
   batch_labels_.clear();
   double scale = 0.0;
   if (loss_ == LossKind::kSurrogate) {
-    // The rows drawn lie anywhere in buffers of up to millions of states: resolve them first,
-    // then copy with the rows a few draws ahead prefetched, so that the memory latency of one
-    // row overlaps the copy of others.
+    // The rows drawn lie anywhere in buffers of up to millions of states. The model's threads
+    // share the minibatch; each resolves its rows, then copies them with the rows a few draws
+    // ahead prefetched, so that the memory latency of one row overlaps the copy of others.
     const std::size_t count = samples.size();
     batch_rows_.resize(count);
     batch_labels_.resize(count);
-    for (std::size_t i = 0; i < count; ++i) {
-      std::size_t b = 0;
-      const std::int64_t row = FindRow(samples[i], &b);
-      const RowBlock& block = data_.blocks[b];
-      batch_rows_[i] = block.features.data() + row * dim;
-      batch_labels_[i] = block.unsafe.empty() ? (block.all_unsafe ? 1 : 0) : block.unsafe[row];
-    }
     batch_features_.resize(count * static_cast<std::size_t>(dim));
-    constexpr std::size_t kAhead = 16;
-    const std::size_t row_bytes = static_cast<std::size_t>(dim) * sizeof(float);
-    for (std::size_t i = 0; i < count; ++i) {
-      if (i + kAhead < count) {
-        const char* ahead = reinterpret_cast<const char*>(batch_rows_[i + kAhead]);
-        for (std::size_t line = 0; line < row_bytes; line += 64) __builtin_prefetch(ahead + line);
-        __builtin_prefetch(ahead + row_bytes - 1);
+    model_->ParallelFor(count, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t i = begin; i < end; ++i) {
+        std::size_t b = 0;
+        const std::int64_t row = FindRow(samples[i], &b);
+        const RowBlock& block = data_.blocks[b];
+        batch_rows_[i] = block.features.data() + row * dim;
+        batch_labels_[i] = block.unsafe.empty() ? (block.all_unsafe ? 1 : 0) : block.unsafe[row];
       }
-      std::copy_n(batch_rows_[i], dim, batch_features_.data() + i * static_cast<std::size_t>(dim));
-    }
+      constexpr std::size_t kAhead = 16;
+      const std::size_t row_bytes = static_cast<std::size_t>(dim) * sizeof(float);
+      for (std::size_t i = begin; i < end; ++i) {
+        if (i + kAhead < end) {
+          const char* ahead = reinterpret_cast<const char*>(batch_rows_[i + kAhead]);
+          for (std::size_t line = 0; line < row_bytes; line += 64) __builtin_prefetch(ahead + line);
+          __builtin_prefetch(ahead + row_bytes - 1);
+        }
+        std::copy_n(batch_rows_[i], dim,
+                    batch_features_.data() + i * static_cast<std::size_t>(dim));
+      }
+    });
     scale = 1.0 / static_cast<double>(samples.size());  // the minibatch mean estimates L / N
   } else {
     const FeedbackSet& set = *data_.segments;
@@ -212,8 +218,21 @@ bool FitProblem::EvaluateSamples(const double* x, std::span<const std::int64_t> 
   model_->Logits(batch_features_.data(), n, logits_.data());
   double loss = 0.0;
   if (loss_ == LossKind::kSurrogate) {
-    loss = SurrogateLoss(std::span<const float>(logits_.data(), n), batch_labels_,
-                         std::span<float>(dlogits_.data(), n));
+    // In parts of a fixed size, summed in order: the same value whatever the thread count.
+    constexpr std::size_t kPart = 1024;
+    const std::size_t parts = (static_cast<std::size_t>(n) + kPart - 1) / kPart;
+    loss_parts_.assign(parts, 0.0);
+    model_->ParallelFor(parts, [&](std::size_t first, std::size_t last) {
+      for (std::size_t p = first; p < last; ++p) {
+        const std::size_t begin = p * kPart;
+        const std::size_t size = std::min(kPart, static_cast<std::size_t>(n) - begin);
+        loss_parts_[p] =
+            SurrogateLoss(std::span<const float>(logits_.data() + begin, size),
+                          std::span<const std::uint8_t>(batch_labels_).subspan(begin, size),
+                          std::span<float>(dlogits_.data() + begin, size));
+      }
+    });
+    for (const double part : loss_parts_) loss += part;
   } else {
     const FeedbackSet& set = *data_.segments;
     std::int64_t offset = 0;
@@ -283,8 +302,11 @@ FitResult Fit(CostModel* model, const FitData& data, const FitOptions& options,
                                       adam_states ? &(*adam_states)[k] : nullptr));
   }
   const FitProblem problem(model, data, LossKind::kSurrogate, 0.0, options.chunk_rows);
-  result.surrogate_loss = problem.LossSum(LossKind::kSurrogate);
-  if (data.segments != nullptr) result.mle_loss = problem.LossSum(LossKind::kSegmentLikelihood);
+  if (options.evaluate_surrogate_loss)
+    result.surrogate_loss = problem.LossSum(LossKind::kSurrogate);
+  if (options.evaluate_mle_loss && data.segments != nullptr) {
+    result.mle_loss = problem.LossSum(LossKind::kSegmentLikelihood);
+  }
   return result;
 }
 

@@ -45,9 +45,14 @@ struct FitOptions {
   solvers::Options solver_options;  // ReferenceFitOptions() sets the reference's Adam schedule
   double l2 = 0.0;
   int chunk_rows = 8192;  // full-batch evaluations score this many rows at once
+  // After the fit, FitResult's losses over all the data (a forward pass each): the surrogate,
+  // and the segment likelihood where the data has segments. Off: NaN.
+  bool evaluate_surrogate_loss = true;
+  bool evaluate_mle_loss = true;
 };
 // The reference schedule: Adam, 500 steps, minibatch 8192, learning rate 1e-3, gradient-norm
-// clip 1. With `solver` a full-batch backend: up to 500 iterations, tight tolerances.
+// clip 1, no full-data objective at the ends of the solve (its summary reports minibatch
+// estimates). With `solver` a full-batch backend: up to 500 iterations, tight tolerances.
 FitOptions ReferenceFitOptions(const std::string& solver = "adam");
 
 // The fitting problem itself, for solvers and tests.
@@ -81,11 +86,13 @@ class FitProblem : public solvers::Problem {
   mutable std::vector<float> batch_features_, logits_, dlogits_;
   mutable std::vector<std::uint8_t> batch_labels_;
   mutable std::vector<const float*> batch_rows_;
+  mutable std::vector<double> loss_parts_;  // a minibatch's surrogate, part by part
 };
 
 struct FitResult {
   std::vector<solvers::Summary> summaries;  // one per ensemble member (one for other models)
-  double surrogate_loss = 0.0;              // sums over the data, at the fitted parameters
+  // Sums over the data, at the fitted parameters (NaN where FitOptions turned them off).
+  double surrogate_loss = std::numeric_limits<double>::quiet_NaN();
   double mle_loss = std::numeric_limits<double>::quiet_NaN();  // NaN without segments
   // Every member's solve ended at a usable point, or with the backend's own FAILURE (a line
   // search that could not go on, as float networks cause near an optimum) after lowering the

@@ -1,5 +1,6 @@
 #include "cost_learning/losses.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -29,16 +30,29 @@ double Log1mExp(double a) {
   return a > -std::numbers::ln2 ? std::log(-std::expm1(a)) : std::log1p(-std::exp(a));
 }
 
+namespace {
+
+// Softplus(unsafe ? -f : f) and d/df of it, from one exp(-|f|): the same values, to the bit, as
+// Softplus and Sigmoid computed apart.
+inline double SurrogateTerm(double f, bool unsafe, float* dlogit) {
+  const double e = std::exp(-std::abs(f));
+  const double z = unsafe ? -f : f;
+  if (dlogit != nullptr) {
+    const double sigmoid = f >= 0.0 ? 1.0 / (1.0 + e) : e / (1.0 + e);
+    *dlogit = static_cast<float>(unsafe ? sigmoid - 1.0 : sigmoid);
+  }
+  return std::max(z, 0.0) + std::log1p(e);
+}
+
+}  // namespace
+
 double SurrogateLoss(std::span<const float> logits, std::span<const std::uint8_t> unsafe,
                      std::span<float> dlogits) {
   RLSF_CHECK(logits.size() == unsafe.size());
   RLSF_CHECK(dlogits.empty() || dlogits.size() == logits.size());
   double loss = 0.0;
   for (std::size_t i = 0; i < logits.size(); ++i) {
-    const double f = logits[i];
-    const bool bad = unsafe[i] != 0;
-    loss += Softplus(bad ? -f : f);
-    if (!dlogits.empty()) dlogits[i] = static_cast<float>(bad ? Sigmoid(f) - 1.0 : Sigmoid(f));
+    loss += SurrogateTerm(logits[i], unsafe[i] != 0, dlogits.empty() ? nullptr : &dlogits[i]);
   }
   return loss;
 }
@@ -47,9 +61,7 @@ double SurrogateLoss(std::span<const float> logits, bool unsafe, std::span<float
   RLSF_CHECK(dlogits.empty() || dlogits.size() == logits.size());
   double loss = 0.0;
   for (std::size_t i = 0; i < logits.size(); ++i) {
-    const double f = logits[i];
-    loss += Softplus(unsafe ? -f : f);
-    if (!dlogits.empty()) dlogits[i] = static_cast<float>(unsafe ? Sigmoid(f) - 1.0 : Sigmoid(f));
+    loss += SurrogateTerm(logits[i], unsafe, dlogits.empty() ? nullptr : &dlogits[i]);
   }
   return loss;
 }

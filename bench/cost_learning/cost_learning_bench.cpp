@@ -11,6 +11,7 @@
 // Prints one JSON object; times are medians over the repetitions.
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
@@ -66,8 +67,9 @@ int main(int argc, char** argv) {
   mlp.hidden_sizes = {64, 64};
   mlp.num_threads = threads;
 
-  // (a) the reference update.
-  std::vector<double> seconds;
+  // (a) the reference update, through Fit as the RLSF loop calls it (without the losses over all
+  // the data, which are timed apart: one forward pass over the 10^6 states).
+  std::vector<double> seconds, loss_seconds;
   double final_loss = 0.0;
   double flops = 0.0;
   for (int r = 0; r < repetitions; ++r) {
@@ -75,14 +77,17 @@ int main(int argc, char** argv) {
     MlpModel model(dim, mlp, &rng);
     FitOptions options = ReferenceFitOptions("adam");
     options.solver_options.adam.seed = static_cast<std::uint64_t>(r);
+    options.evaluate_surrogate_loss = false;
+    options.evaluate_mle_loss = false;
     const rlsf::Stopwatch watch;
-    const FitProblem problem(&model, data, options.loss, 0.0, options.chunk_rows);
-    rlsf::solvers::Summary summary;
-    Eigen::VectorXd x(problem.NumParameters());
-    model.GetParameters(std::span<double>(x.data(), x.size()));
-    rlsf::solvers::CreateMinimizer("adam")->Minimize(options.solver_options, problem, &x, &summary);
+    const FitResult result = Fit(&model, data, options);
     seconds.push_back(watch.ElapsedSeconds());
-    final_loss = summary.final_objective;
+    final_loss = result.summaries[0].final_objective;
+    const rlsf::Stopwatch loss_watch;
+    const FitProblem problem(&model, data, LossKind::kSurrogate, 0.0, options.chunk_rows);
+    const double loss = problem.LossSum(LossKind::kSurrogate);
+    loss_seconds.push_back(loss_watch.ElapsedSeconds());
+    if (!std::isfinite(loss)) return 1;
     flops =
         500.0 * (model.network().ForwardFlops(8192) + model.network().BackwardFlops(8192, false));
   }
@@ -123,10 +128,13 @@ int main(int argc, char** argv) {
       {"unsafe_states", buffers.unsafe.size() / dim},
       {"threads", threads},
       {"reference_update",
-       {{"what", "500 Adam steps, minibatch 8192, MLP 28-64-64-1 ReLU, through cost_learning::Fit"},
+       {{"what",
+         "500 Adam steps, minibatch 8192, MLP 28-64-64-1 ReLU, through cost_learning::Fit "
+         "(ReferenceFitOptions(\"adam\"), without the losses over all the data)"},
         {"seconds_median", update_seconds},
         {"seconds", seconds},
         {"final_minibatch_objective", final_loss},
+        {"full_data_loss_seconds_median", Median(loss_seconds)},
         {"gflop", flops / 1e9},
         {"achieved_gflops", flops / update_seconds / 1e9},
         {"pytorch_seconds_bare_loop", 3.1},

@@ -153,6 +153,64 @@ TEST(FitterTest, BlocksFromBuffersAndBadInput) {
   EXPECT_THROW(Fit(&model, data, ReferenceFitOptions("no-such-solver")), InputError);
 }
 
+TEST(FitterTest, MinibatchOnTheModelsThreadsMatchesTheSerialComputation) {
+  // 20,000 rows in two blocks; a minibatch drawn across both, scored on two threads.
+  Rng rng(4);
+  const int dim = 5;
+  std::vector<float> safe(12000 * dim), unsafe(8000 * dim);
+  for (float& v : safe) v = static_cast<float>(rng.Normal());
+  for (float& v : unsafe) v = static_cast<float>(rng.Normal() + 0.5);
+  const FitData data = FromBlocks(dim, safe, unsafe);
+  MlpModelOptions mlp;
+  mlp.hidden_sizes = {16, 16};
+  mlp.num_threads = 2;
+  MlpModel model(dim, mlp, &rng);
+  const FitProblem problem(&model, data, LossKind::kSurrogate, 0.0, 8192);
+  std::vector<std::int64_t> samples(5000);
+  for (std::int64_t& s : samples) s = static_cast<std::int64_t>(rng.UniformInt(20000));
+  std::vector<double> x(problem.NumParameters());
+  model.GetParameters(x);
+  double objective = 0.0;
+  std::vector<double> gradient(x.size());
+  ASSERT_TRUE(problem.EvaluateSamples(x.data(), samples, &objective, gradient.data()));
+
+  // The same by hand: gather, logits, the loss in one serial sum, the gradient.
+  std::vector<float> rows;
+  std::vector<std::uint8_t> labels;
+  for (const std::int64_t s : samples) {
+    const bool bad = s >= 12000;
+    const float* row = bad ? &unsafe[(s - 12000) * dim] : &safe[s * dim];
+    rows.insert(rows.end(), row, row + dim);
+    labels.push_back(bad ? 1 : 0);
+  }
+  const int n = static_cast<int>(samples.size());
+  std::vector<float> logits(n), dlogits(n);
+  model.Logits(rows.data(), n, logits.data());
+  const double loss = SurrogateLoss(logits, labels, dlogits);
+  std::vector<double> expected(x.size(), 0.0);
+  model.AccumulateGradient(rows.data(), n, dlogits.data(), expected.data());
+  EXPECT_NEAR(objective, loss / n, 1e-12 * loss / n);
+  for (std::size_t i = 0; i < x.size(); ++i) EXPECT_DOUBLE_EQ(gradient[i], expected[i] / n) << i;
+}
+
+TEST(FitterTest, TheReferenceAdamFitSkipsTheFullPassesItIsNotAskedFor) {
+  const std::vector<float> safe = {0.0f, 0.1f, 0.2f};
+  const std::vector<float> unsafe = {0.9f, 1.0f};
+  const FitData data = FromBlocks(1, safe, unsafe);
+  LogisticModel model(1);
+  FitOptions options = ReferenceFitOptions("adam");
+  options.solver_options.max_iterations = 20;
+  const FitResult exact = Fit(&model, data, options);
+  EXPECT_TRUE(exact.summaries[0].objectives_estimated);  // minibatch estimates at the ends
+  EXPECT_TRUE(std::isfinite(exact.summaries[0].final_objective));
+  EXPECT_GT(exact.surrogate_loss, 0.0);  // but FitResult's loss is over all the data
+  options.evaluate_surrogate_loss = false;
+  const FitResult none = Fit(&model, data, options);
+  EXPECT_TRUE(none.ok());
+  EXPECT_TRUE(std::isnan(none.surrogate_loss));
+  EXPECT_TRUE(std::isnan(none.mle_loss));
+}
+
 TEST(ClassifyTest, RatesAgainstTheTrueCost) {
   const std::vector<std::uint8_t> c_hat = {1, 1, 0, 0, 1};
   const std::vector<double> cost = {1, 0, 0, 1, 1};
