@@ -136,13 +136,17 @@ bool FitProblem::Evaluate(const double* x, double* objective, double* gradient) 
       logits_.resize(n);
       dlogits_.resize(n);
       model_->Logits(features, n, logits_.data());
+      // Summed a chunk at a time like the surrogate above: with one-state segments the chunks
+      // are the same rows and both losses the same sums, to the bit (Prop. 1's equality).
+      double chunk_loss = 0.0;
       for (std::int64_t k = s; k < last; ++k) {
         const std::int64_t offset = set.segment_begin(k) - row0;
         const std::int64_t length = set.segment_end(k) - set.segment_begin(k);
-        loss += SegmentLikelihoodLoss(
+        chunk_loss += SegmentLikelihoodLoss(
             std::span<const float>(logits_.data() + offset, length), set.segment_unsafe(k),
             gradient ? std::span<float>(dlogits_.data() + offset, length) : std::span<float>());
       }
+      loss += chunk_loss;
       if (gradient != nullptr) model_->AccumulateGradient(features, n, dlogits_.data(), gradient);
       s = last;
     }

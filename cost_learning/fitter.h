@@ -59,6 +59,8 @@ FitOptions ReferenceFitOptions(const std::string& solver = "adam");
 class FitProblem : public solvers::Problem {
  public:
   FitProblem(CostModel* model, const FitData& data, LossKind loss, double l2, int chunk_rows);
+  // The problem keeps a reference to the data: a temporary would not outlive it.
+  FitProblem(CostModel* model, FitData&& data, LossKind loss, double l2, int chunk_rows) = delete;
   std::string Name() const override { return "cost model fit (" + LossName(loss_) + ")"; }
   int NumParameters() const override { return model_->num_parameters(); }
   bool Evaluate(const double* x, double* objective, double* gradient) const override;

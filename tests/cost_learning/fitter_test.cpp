@@ -108,8 +108,25 @@ TEST(FitterTest, ExactLikelihoodEqualsSurrogateWithStateLevelSegments) {
   const std::vector<double> logits = {0.3, -1.0, 2.0, 0.0, 1.5};
   model.SetParameters(logits);
   const FitProblem problem(&model, data, LossKind::kSurrogate, 0.0, 16);
-  EXPECT_NEAR(problem.LossSum(LossKind::kSurrogate), problem.LossSum(LossKind::kSegmentLikelihood),
-              1e-9);
+  EXPECT_EQ(problem.LossSum(LossKind::kSurrogate), problem.LossSum(LossKind::kSegmentLikelihood));
+
+  // Equal to the bit on many chunks too, so that fit-cost's surrogate_loss >= mle_loss holds
+  // where Prop. 1 makes them equal (k = 1), not only up to rounding.
+  Rng rng(12);
+  FeedbackSet states(3);
+  for (int i = 0; i < 20000; ++i) {
+    const std::vector<float> x = {static_cast<float>(rng.Normal()),
+                                  static_cast<float>(rng.Normal()),
+                                  static_cast<float>(rng.Normal())};
+    states.AddSegment(x, rng.Uniform(0, 1) < 0.2);
+  }
+  MlpModelOptions mlp;
+  mlp.hidden_sizes = {8};
+  mlp.num_threads = 1;
+  MlpModel network(3, mlp, &rng);
+  const FitData state_data = FromFeedback(states);
+  const FitProblem many(&network, state_data, LossKind::kSurrogate, 0.0, 8192);
+  EXPECT_EQ(many.LossSum(LossKind::kSurrogate), many.LossSum(LossKind::kSegmentLikelihood));
 }
 
 TEST(FitterTest, EnsembleMembersAreFittedEachOnTheirOwn) {
