@@ -247,8 +247,12 @@ void MlpWorkspace::ParallelFor(std::size_t n,
     if (n > 0) fn(0, n);
     return;
   }
+  pool().ParallelFor(n, fn);
+}
+
+ThreadPool& MlpWorkspace::pool() {
   if (pool_ == nullptr) pool_ = std::make_unique<ThreadPool>(num_threads_);
-  pool_->ParallelFor(n, fn);
+  return *pool_;
 }
 
 template <typename Chunk>
@@ -421,9 +425,7 @@ int Mlp::RowsPerBlock() const {
 
 void Mlp::ReserveChunks(int threads, int chunks, std::size_t rows_per_chunk,
                         MlpWorkspace* workspace) const {
-  if (threads > 1 && workspace->pool_ == nullptr) {
-    workspace->pool_ = std::make_unique<ThreadPool>(workspace->num_threads_);
-  }
+  if (threads > 1) workspace->pool();
   while (static_cast<int>(workspace->buffers_.size()) < chunks) {
     workspace->buffers_.push_back(std::make_unique<internal::MlpThreadBuffers>());
   }

@@ -109,6 +109,7 @@ class MlpWorkspace {
   // runs it, so the results do not depend on the timing.
   template <typename Chunk>
   void RunChunks(int threads, int count, Chunk& chunk);
+  ThreadPool& pool();  // created on first use
   int num_threads_ = 1;
   MlpKernel kernel_ = MlpKernel::kEigen;
   std::unique_ptr<ThreadPool> pool_;  // created when a batch is first split

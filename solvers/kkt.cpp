@@ -35,6 +35,16 @@ double ResidualOffActiveBounds(Eigen::VectorXd residual, const PointAnalysis& po
   return residual.norm();
 }
 
+// How far x lies outside [lower, upper] at most (0 inside).
+double OutOfBounds(const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
+                   const Eigen::VectorXd& x) {
+  double violation = 0.0;
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    violation = std::max({violation, lower[i] - x[i], x[i] - upper[i]});
+  }
+  return violation;
+}
+
 }  // namespace
 
 PointAnalysis AnalyzePoint(const Problem& problem, const Eigen::VectorXd& x, bool with_gradient) {
@@ -67,9 +77,7 @@ PointAnalysis AnalyzePoint(const Problem& problem, const Eigen::VectorXd& x, boo
   double violation = 0.0;
   for (int i = 0; i < m_in; ++i) violation = std::max(violation, point.inequalities[i]);
   for (int j = 0; j < m_eq; ++j) violation = std::max(violation, std::abs(point.equalities[j]));
-  for (int i = 0; i < n; ++i) {
-    violation = std::max({violation, point.lower[i] - x[i], x[i] - point.upper[i]});
-  }
+  violation = std::max(violation, OutOfBounds(point.lower, point.upper, x));
   point.max_constraint_violation = point.evaluated ? violation : std::nan("");
   return point;
 }
@@ -79,9 +87,7 @@ double BoundViolation(const Problem& problem, const Eigen::VectorXd& x) {
   const int n = problem.NumParameters();
   Eigen::VectorXd lower(n), upper(n);
   problem.Bounds(lower.data(), upper.data());
-  double violation = 0.0;
-  for (int i = 0; i < n; ++i) violation = std::max({violation, lower[i] - x[i], x[i] - upper[i]});
-  return violation;
+  return OutOfBounds(lower, upper, x);
 }
 
 KktEstimate EstimateMultipliers(const PointAnalysis& point, const Eigen::VectorXd& x,
