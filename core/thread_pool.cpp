@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <string>
 
 #include "core/check.h"
@@ -31,26 +32,22 @@ void CpuRelax() {
 
 constexpr std::uint64_t kChunkMask = 0xffff;
 
-std::uint32_t Generation(std::uint64_t word) { return static_cast<std::uint32_t>(word >> 32); }
-std::uint32_t NextChunk(std::uint64_t word) {
-  return static_cast<std::uint32_t>((word >> 16) & kChunkMask);
-}
 std::uint32_t NumChunks(std::uint64_t word) {
   return static_cast<std::uint32_t>(word & kChunkMask);
 }
-std::uint64_t JobWord(std::uint32_t generation, std::uint32_t num_chunks) {
-  return (static_cast<std::uint64_t>(generation) << 32) | num_chunks;
-}
 
-// Waits awake until done() or the budget is spent; returns done().
-template <typename Done>
-bool SpinUntil(Done done) {
+// Pauses until done() or stop(); at every clock read (every kPausesPerClockRead pauses) it calls
+// look_around() and, after kPauseBudget, yields between looks. Returns done() || stop() once
+// kAwakeBudget has passed.
+template <typename Done, typename LookAround>
+bool SpinUntil(Done done, LookAround look_around) {
   const auto start = std::chrono::steady_clock::now();
   for (;;) {
     for (int i = 0; i < kPausesPerClockRead; ++i) {
       if (done()) return true;
       CpuRelax();
     }
+    look_around();
     const auto waited = std::chrono::steady_clock::now() - start;
     if (waited >= kAwakeBudget) return done();
     if (waited >= kPauseBudget) std::this_thread::yield();
@@ -58,6 +55,11 @@ bool SpinUntil(Done done) {
 }
 
 }  // namespace
+
+// The job's word, fields and inline callable share one cache line.
+static_assert(sizeof(std::atomic<std::uint64_t>) + sizeof(std::size_t) + sizeof(void*) +
+                  sizeof(void (*)()) + 32 <=
+              64);
 
 int ThreadPool::DefaultThreadCount() {
   const unsigned count = std::thread::hardware_concurrency();
@@ -69,8 +71,11 @@ ThreadPool::ThreadPool(int num_threads) {
     throw InputError("threads", std::to_string(num_threads),
                      "an integer in [1, " + std::to_string(kMaxThreads) + "]");
   }
-  workers_.reserve(static_cast<std::size_t>(num_threads - 1));
-  for (int i = 1; i < num_threads; ++i) workers_.emplace_back([this] { WorkerLoop(); });
+  const auto count = static_cast<std::size_t>(num_threads);
+  claimed_ = std::make_unique<LineWord[]>(count);
+  done_ = std::make_unique<LineWord[]>(count);
+  workers_.reserve(count - 1);
+  for (std::uint32_t i = 1; i < count; ++i) workers_.emplace_back([this, i] { WorkerLoop(i); });
 }
 
 ThreadPool::~ThreadPool() {
@@ -82,7 +87,8 @@ ThreadPool::~ThreadPool() {
   for (std::thread& worker : workers_) worker.join();
 }
 
-void ThreadPool::Run(std::size_t n, void* callable, ChunkFunction function) {
+void ThreadPool::Run(std::size_t n, void* callable, ChunkFunction function,
+                     std::size_t inline_bytes) {
   if (n == 0) return;
   bool expected = false;
   RLSF_CHECK(running_.compare_exchange_strong(expected, true))
@@ -97,12 +103,15 @@ void ThreadPool::Run(std::size_t n, void* callable, ChunkFunction function) {
     return;
   }
   n_ = n;
-  num_chunks_ = static_cast<std::uint32_t>(num_chunks);
-  callable_ = callable;
+  if (inline_bytes > 0) {
+    std::memcpy(inline_callable_, callable, inline_bytes);
+    callable_ = inline_callable_;
+  } else {
+    callable_ = callable;
+  }
   function_ = function;
-  failed_.store(false, std::memory_order_relaxed);
-  chunks_left_.store(num_chunks_, std::memory_order_relaxed);
-  const std::uint64_t word = JobWord(Generation(job_word_.load()) + 1, num_chunks_);
+  const std::uint64_t word =
+      ((job_word_.load(std::memory_order_relaxed) | kChunkMask) + 1) | num_chunks;
   // seq_cst store then seq_cst load of sleeping_workers_ (and the reverse order in WaitForJob):
   // either the worker sees the new job or we see it asleep and wake it.
   job_word_.store(word);
@@ -110,9 +119,9 @@ void ThreadPool::Run(std::size_t n, void* callable, ChunkFunction function) {
     { std::lock_guard<std::mutex> lock(mutex_); }
     job_published_.notify_all();
   }
-  RunChunks(word);
-  WaitForChunks();
-  if (failed_.load(std::memory_order_relaxed)) {
+  TryRunChunk(word, 0);
+  WaitForChunks(word, static_cast<std::uint32_t>(num_chunks));
+  if (failed_word_.load(std::memory_order_relaxed) == word) {
     std::exception_ptr error;
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -122,73 +131,81 @@ void ThreadPool::Run(std::size_t n, void* callable, ChunkFunction function) {
   }
 }
 
-void ThreadPool::RunChunks(std::uint64_t word) {
-  const std::uint32_t generation = Generation(word);
-  while (Generation(word) == generation && NextChunk(word) < NumChunks(word)) {
-    // A successful claim of generation g means job g is not finished (this chunk is not), so the
-    // job fields still describe it; the acquire pairs with the caller's publishing store.
-    if (job_word_.compare_exchange_weak(word, word + (std::uint64_t{1} << 16),
-                                        std::memory_order_acquire, std::memory_order_acquire)) {
-      RunChunk(NextChunk(word));
-      word = job_word_.load(std::memory_order_acquire);
-    }
+bool ThreadPool::TryRunChunk(std::uint64_t word, std::uint32_t chunk) {
+  // Words only grow: a claim older than `word` means the chunk is free in this job. A successful
+  // claim means job `word` is not finished (this chunk is not), so the job fields still describe
+  // it; the worker's acquire load of the word (or the caller's own writes) made them visible.
+  std::atomic<std::uint64_t>& claim = claimed_[chunk].word;
+  std::uint64_t seen = claim.load(std::memory_order_relaxed);
+  if (seen >= word || !claim.compare_exchange_strong(seen, word, std::memory_order_relaxed)) {
+    return false;
   }
-}
-
-void ThreadPool::RunChunk(std::uint32_t chunk) {
-  const std::size_t base = n_ / num_chunks_;
-  const std::size_t extra = n_ % num_chunks_;  // the first `extra` chunks hold one more
+  const std::uint32_t num_chunks = NumChunks(word);
+  const std::size_t base = n_ / num_chunks;
+  const std::size_t extra = n_ % num_chunks;  // the first `extra` chunks hold one more
   const std::size_t begin = chunk * base + std::min<std::size_t>(chunk, extra);
   const std::size_t end = begin + base + (chunk < extra ? 1 : 0);
-  if (!failed_.load(std::memory_order_relaxed)) {
+  if (failed_word_.load(std::memory_order_relaxed) != word) {
     try {
       function_(callable_, begin, end);
     } catch (...) {
       std::lock_guard<std::mutex> lock(mutex_);
       if (!error_) error_ = std::current_exception();
-      failed_.store(true, std::memory_order_relaxed);
+      failed_word_.store(word, std::memory_order_relaxed);
     }
   }
-  // The last chunk wakes the caller if it sleeps (seq_cst pairs with WaitForChunks).
-  if (chunks_left_.fetch_sub(1) == 1 && caller_sleeping_.load()) {
+  // seq_cst store, then seq_cst load of caller_sleeping_ (the reverse order in WaitForChunks):
+  // either the caller sees the mark or we see it asleep and wake it.
+  done_[chunk].word.store(word);
+  if (chunk != 0 && caller_sleeping_.load()) {
     { std::lock_guard<std::mutex> lock(mutex_); }
     chunks_done_.notify_one();
   }
+  return true;
 }
 
-void ThreadPool::WaitForChunks() {
-  const auto done = [this] { return chunks_left_.load(std::memory_order_acquire) == 0; };
-  if (SpinUntil(done)) return;
-  std::unique_lock<std::mutex> lock(mutex_);
-  caller_sleeping_.store(true);
-  chunks_done_.wait(lock, [this] { return chunks_left_.load() == 0; });
-  caller_sleeping_.store(false);
+void ThreadPool::WaitForChunks(std::uint64_t word, std::uint32_t num_chunks) {
+  for (std::uint32_t c = 1; c < num_chunks; ++c) {
+    std::atomic<std::uint64_t>& mark = done_[c].word;
+    const auto done = [&] { return mark.load(std::memory_order_acquire) == word; };
+    // A worker asleep or descheduled may not have claimed its chunk yet: after each round of
+    // pauses, run any chunk nobody claimed (reading a claim line only then, so that in the usual
+    // case it stays in its worker's cache).
+    const auto take_unclaimed = [&] {
+      for (std::uint32_t k = c; k < num_chunks; ++k) TryRunChunk(word, k);
+    };
+    if (SpinUntil(done, take_unclaimed)) continue;
+    take_unclaimed();  // before sleeping: a chunk nobody claimed would never be marked done
+    std::unique_lock<std::mutex> lock(mutex_);
+    caller_sleeping_.store(true);
+    chunks_done_.wait(lock, [&] { return mark.load() == word; });
+    caller_sleeping_.store(false);
+  }
 }
 
-std::uint64_t ThreadPool::WaitForJob(std::uint32_t seen_generation) {
+std::uint64_t ThreadPool::WaitForJob(std::uint64_t seen_word) {
   std::uint64_t word = 0;
   const auto published = [&] {
     word = job_word_.load(std::memory_order_acquire);
-    return Generation(word) != seen_generation || stop_.load(std::memory_order_relaxed);
+    return word != seen_word || stop_.load(std::memory_order_relaxed);
   };
-  if (SpinUntil(published)) return word;
+  if (SpinUntil(published, [] {})) return word;
   std::unique_lock<std::mutex> lock(mutex_);
   sleeping_workers_.fetch_add(1);
   job_published_.wait(lock, [&] {
     word = job_word_.load();
-    return Generation(word) != seen_generation || stop_.load();
+    return word != seen_word || stop_.load();
   });
   sleeping_workers_.fetch_sub(1);
   return word;
 }
 
-void ThreadPool::WorkerLoop() {
-  std::uint32_t seen_generation = 0;
+void ThreadPool::WorkerLoop(std::uint32_t index) {
+  std::uint64_t seen_word = 0;
   for (;;) {
-    const std::uint64_t word = WaitForJob(seen_generation);
+    seen_word = WaitForJob(seen_word);
     if (stop_.load()) return;
-    seen_generation = Generation(word);
-    RunChunks(word);
+    if (index < NumChunks(seen_word)) TryRunChunk(seen_word, index);
   }
 }
 

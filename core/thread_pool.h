@@ -37,17 +37,29 @@ class ThreadPool {
 
   // Calls fn(begin, end) on min(n, num_threads) contiguous chunks of near-equal size that cover
   // [0, n) exactly once, and returns when all have run. Chunk boundaries depend only on n and
-  // num_threads; which thread runs a chunk does not matter to the result. If chunks throw, the
-  // remaining chunks are skipped and the first exception is rethrown here. One call at a time per
-  // pool, and fn must not call ParallelFor on the same pool (checked: both abort).
+  // num_threads; which thread runs a chunk does not matter to the result. Chunk c runs on thread c
+  // (the caller is thread 0) unless that thread is late (asleep, descheduled), in which case the
+  // caller runs it: calls that split the same data alike find it in the same core's cache. A
+  // small trivially copyable fn (a lambda capturing a few pointers or references) is called
+  // through a copy of it. If chunks throw, the remaining chunks are skipped and the first
+  // exception is rethrown here. One call at a time per pool, and fn must not call ParallelFor on
+  // the same pool (checked: both abort).
   template <typename Fn>
   void ParallelFor(std::size_t n, Fn&& fn) {
     using Callable = std::remove_reference_t<Fn>;
     // A type-erased pointer to fn instead of std::function: no allocation per call.
-    Run(n, const_cast<void*>(static_cast<const void*>(std::addressof(fn))),
-        [](void* callable, std::size_t begin, std::size_t end) {
-          (*static_cast<Callable*>(callable))(begin, end);
-        });
+    const ChunkFunction function = [](void* callable, std::size_t begin, std::size_t end) {
+      (*static_cast<Callable*>(callable))(begin, end);
+    };
+    void* callable = const_cast<void*>(static_cast<const void*>(std::addressof(fn)));
+    if constexpr (std::is_trivially_copyable_v<Callable> && sizeof(Callable) <= kInlineBytes &&
+                  alignof(Callable) <= alignof(std::uint64_t)) {
+      // A small lambda (a few pointers, references) travels in the job's cache line: a worker
+      // would otherwise miss on the caller's stack, rewritten each call, before it can start.
+      Run(n, callable, function, sizeof(Callable));
+    } else {
+      Run(n, callable, function, 0);
+    }
   }
 
   static constexpr int kMaxThreads = 1024;
@@ -55,30 +67,51 @@ class ThreadPool {
  private:
   using ChunkFunction = void (*)(void* callable, std::size_t begin, std::size_t end);
 
-  void Run(std::size_t n, void* callable, ChunkFunction function);
-  void WorkerLoop();
-  std::uint64_t WaitForJob(std::uint32_t seen_generation);
-  void WaitForChunks();
-  // Claims and runs chunks of the job in `word` until none is left or a newer job was published.
-  void RunChunks(std::uint64_t word);
-  void RunChunk(std::uint32_t chunk);
+  static constexpr std::size_t kInlineBytes = 32;
 
-  // The job: written by the caller before it publishes the job word, read by a thread only after
-  // it claimed a chunk (so never while the caller rewrites them for the next job).
-  std::size_t n_ = 0;
-  std::uint32_t num_chunks_ = 0;
-  void* callable_ = nullptr;
-  ChunkFunction function_ = nullptr;
+  // inline_bytes > 0: *callable is trivially copyable and that big; the job runs a copy of it.
+  void Run(std::size_t n, void* callable, ChunkFunction function, std::size_t inline_bytes);
+  void WorkerLoop(std::uint32_t index);
+  std::uint64_t WaitForJob(std::uint64_t seen_word);
+  // Claims chunk `chunk` of the job `word` unless a thread did, runs it and marks it done.
+  bool TryRunChunk(std::uint64_t word, std::uint32_t chunk);
+  // The caller's wait for every chunk but its own; runs those nobody claimed.
+  void WaitForChunks(std::uint64_t word, std::uint32_t num_chunks);
 
-  // generation (bits 32-63) | next unclaimed chunk (16-31) | number of chunks (0-15): one word, so
-  // that a claim (compare-and-swap) fails when a new job replaced the one a thread looked at.
+  // The protocol, for a call on a pool of T threads, which splits into C <= T chunks: chunk 0 is
+  // the caller's, chunk c the c-th worker's. The caller writes the job (below), publishes its word,
+  // runs chunk 0, then waits for each chunk's done word; a worker that sees a new word claims its
+  // own chunk (a compare-and-swap on its own line), runs it and stores the done word. The caller
+  // takes over a chunk nobody claimed when it has waited a while (a worker asleep or descheduled).
+  // In the usual case a call moves two cache lines between cores: the job line to each worker, and
+  // each worker's done line back; the claim lines stay with their workers.
+
+  // The job line: the job's word, counter (bits 16-63, never wraps) | number of chunks (0-15),
+  // and its fields, written by the caller before it publishes the word (so that the worker's one
+  // miss on the word brings them), read by a thread only after it claimed a chunk of that job (so
+  // never while the caller rewrites them for the next job).
   alignas(64) std::atomic<std::uint64_t> job_word_{0};
-  alignas(64) std::atomic<std::uint32_t> chunks_left_{0};  // claimed or not, not yet finished
+  std::size_t n_ = 0;
+  void* callable_ = nullptr;  // the caller's callable, or inline_callable_
+  ChunkFunction function_ = nullptr;
+  alignas(std::uint64_t) unsigned char inline_callable_[kInlineBytes];
+
+  // One line per chunk for its claim and one for its done mark: the job word of the last job in
+  // which that chunk was claimed, or finished. Indexed by chunk (= thread) number.
+  struct alignas(64) LineWord {
+    std::atomic<std::uint64_t> word{0};
+  };
+  std::unique_ptr<LineWord[]> claimed_;
+  std::unique_ptr<LineWord[]> done_;
+
+  // Written rarely (a thread falls asleep, a chunk throws, the pool stops): shared by every core's
+  // cache, so reading them each call costs nothing.
   alignas(64) std::atomic<int> sleeping_workers_{0};
   std::atomic<bool> caller_sleeping_{false};
-  std::atomic<bool> failed_{false};
-  std::atomic<bool> running_{false};  // a ParallelFor is in progress (misuse check)
+  std::atomic<std::uint64_t> failed_word_{0};  // the word of the last job in which a chunk threw
   std::atomic<bool> stop_{false};
+
+  alignas(64) std::atomic<bool> running_{false};  // a ParallelFor is in progress (misuse check)
 
   std::mutex mutex_;  // guards error_ and the sleeps on the two condition variables
   std::condition_variable job_published_;

@@ -140,6 +140,47 @@ TEST(ThreadPoolTest, SleepingWorkersWakeForTheNextCall) {
   EXPECT_EQ(done.load(), 3);
 }
 
+TEST(ThreadPoolTest, TheCallerRunsTheFirstChunk) {
+  // Chunk c belongs to thread c; the caller is thread 0, and only the caller takes over chunks,
+  // so chunk 0 never runs elsewhere, whether the workers are awake or asleep.
+  ThreadPool pool(3);
+  const std::thread::id caller = std::this_thread::get_id();
+  int elsewhere = 0;
+  for (int call = 0; call < 2000; ++call) {
+    if (call % 500 == 499) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    pool.ParallelFor(3, [&](std::size_t begin, std::size_t) {
+      if (begin == 0 && std::this_thread::get_id() != caller) ++elsewhere;
+    });
+  }
+  EXPECT_EQ(elsewhere, 0);
+}
+
+TEST(ThreadPoolTest, LargeOrNonTrivialCallablesRunInPlace) {
+  // Small trivially copyable callables travel in the job's cache line; larger ones, and those
+  // with a non-trivial copy, are called where they are. Every kind must cover [0, n) once and see
+  // its own captured values.
+  ThreadPool pool(2);
+  for (int call = 0; call < 200; ++call) {
+    const std::vector<int> offsets(64, call);  // captured by value: a non-trivial copy
+    std::vector<long> sums(64, 0);
+    long* out = sums.data();
+    pool.ParallelFor(64, [offsets, out](std::size_t begin, std::size_t end) {
+      for (std::size_t i = begin; i < end; ++i) out[i] += offsets[i] + static_cast<long>(i);
+    });
+    struct Big {
+      long values[8];
+    };
+    Big big{};
+    for (long& v : big.values) v = call;
+    pool.ParallelFor(8, [big, out](std::size_t begin, std::size_t end) {  // 72 bytes, trivial
+      for (std::size_t i = begin; i < end; ++i) out[i] += big.values[i];
+    });
+    for (std::size_t i = 0; i < sums.size(); ++i) {
+      ASSERT_EQ(sums[i], call + static_cast<long>(i) + (i < 8 ? call : 0)) << "call " << call;
+    }
+  }
+}
+
 TEST(ThreadPoolTest, RejectsThreadCountsOutOfRange) {
   for (const int bad : {0, -1, ThreadPool::kMaxThreads + 1}) {
     try {
