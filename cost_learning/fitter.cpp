@@ -173,8 +173,6 @@ bool FitProblem::EvaluateSamples(const double* x, std::span<const std::int64_t> 
                                  double* objective, double* gradient) const {
   Load(x, gradient);
   const int dim = data_.dimension;
-  batch_features_.clear();
-  batch_labels_.clear();
   double scale = 0.0;
   if (loss_ == LossKind::kSurrogate) {
     // The rows drawn lie anywhere in buffers of up to millions of states. The model's threads
@@ -207,6 +205,7 @@ bool FitProblem::EvaluateSamples(const double* x, std::span<const std::int64_t> 
     scale = 1.0 / static_cast<double>(samples.size());  // the minibatch mean estimates L / N
   } else {
     const FeedbackSet& set = *data_.segments;
+    batch_features_.clear();
     for (const std::int64_t s : samples) {
       const float* source = set.features().data() + set.segment_begin(s) * dim;
       batch_features_.insert(batch_features_.end(), source,
