@@ -1,12 +1,15 @@
 // envs_bench: environment steps per second for every registered task, printed as JSON.
 //
-//   build-e1/bench/envs/envs_bench [--seconds 0.5] [--repetitions 5] [--num-envs 64]
+//   build/bench/envs/envs_bench [--seconds 0.5] [--repetitions 5] [--num-envs 64]
 //                                  [--tasks pendulum,point_circle]
 //
 // For each task: one State stepped in a loop, and a VectorEnv of --num-envs slots stepped on a pool
 // of 1 and of 2 threads (speedup = 2 threads / 1 thread), beside the machine's own 2-thread ceiling
 // at that moment (machine_2_thread_ceiling: two threads of pure arithmetic over one; below 2 when
-// another process holds a core). MuJoCo tasks also report the rate of bare mj_step x frame skip on
+// another process holds a core) and the task's own (task_2_thread_ceiling: two threads stepping
+// independent states over one, no pool). The 2-thread / 1-thread ratios come from alternating
+// slices (10 pairs a repetition, each configuration `--seconds` in all), and are the medians of
+// the pairs' ratios. MuJoCo tasks also report the rate of bare mj_step x frame skip on
 // the same model (RawPhysicsStepsPerSecond) and ours / raw. Every figure is the median of
 // --repetitions measurements of --seconds each; the configurations alternate within a repetition
 // so that a change in the machine's load (it is shared) hits them alike. Actions are uniform in
@@ -82,21 +85,87 @@ double SingleStateRate(const Environment& env, double seconds) {
   return static_cast<double>(steps) / elapsed;
 }
 
-double VectorRate(const Environment& env, int num_envs, int threads, double seconds) {
-  ThreadPool pool(threads);
-  VectorEnv vec(env, num_envs, 1, &pool);
-  constexpr std::size_t kBatches = 16;
-  const std::size_t batch = static_cast<std::size_t>(num_envs * env.spec().action_dim);
-  const std::vector<double> actions = ActionTable(env.spec(), kBatches * num_envs);
-  const Stopwatch watch;
-  double elapsed = 0.0;
-  std::size_t calls = 0;
-  do {
-    vec.Step(std::span<const double>(actions).subspan((calls % kBatches) * batch, batch));
-    if (++calls % 64 == 0) vec.ClearFinishedEpisodes();
-    elapsed = watch.ElapsedSeconds();
-  } while (elapsed < seconds);
-  return static_cast<double>(vec.total_steps()) / elapsed;
+// A VectorEnv of `num_envs` slots on a pool of its own, stepped for a given time on each call.
+class VectorStepper {
+ public:
+  VectorStepper(const Environment& env, int num_envs, int threads)
+      : pool_(threads),
+        vec_(env, num_envs, 1, &pool_),
+        batch_(static_cast<std::size_t>(num_envs * env.spec().action_dim)),
+        actions_(ActionTable(env.spec(), kBatches * num_envs)) {}
+
+  // Steps for `seconds`; returns env steps per second.
+  double Run(double seconds) {
+    const std::uint64_t start_steps = vec_.total_steps();
+    const Stopwatch watch;
+    double elapsed = 0.0;
+    do {
+      vec_.Step(std::span<const double>(actions_).subspan((calls_ % kBatches) * batch_, batch_));
+      if (++calls_ % 64 == 0) vec_.ClearFinishedEpisodes();
+      elapsed = watch.ElapsedSeconds();
+    } while (elapsed < seconds);
+    return static_cast<double>(vec_.total_steps() - start_steps) / elapsed;
+  }
+
+ private:
+  static constexpr std::size_t kBatches = 16;
+  ThreadPool pool_;
+  VectorEnv vec_;
+  std::size_t batch_;
+  std::vector<double> actions_;
+  std::size_t calls_ = 0;
+};
+
+// Slices of the two configurations of a 2-thread / 1-thread ratio, alternated so that both see
+// the same moments of the machine's load (it is shared: the second core's speed changes from one
+// second to the next). A repetition is kPairs pairs of slices of seconds / kPairs each.
+constexpr int kPairs = 10;
+
+struct Paired {
+  double one = 0.0;            // the 1-thread configuration's steps per second over the repetition
+  double two = 0.0;            // the 2-thread configuration's
+  std::vector<double> ratios;  // each pair's two / one
+};
+
+template <typename One, typename Two>
+Paired Alternate(One one, Two two, double seconds) {
+  Paired paired;
+  const double slice = seconds / kPairs;
+  for (int p = 0; p < kPairs; ++p) {
+    const double a = one(slice);
+    const double b = two(slice);
+    paired.one += a / kPairs;
+    paired.two += b / kPairs;
+    paired.ratios.push_back(b / a);
+  }
+  return paired;
+}
+
+// The vector env on 1 and on 2 threads.
+Paired VectorRates(const Environment& env, int num_envs, double seconds) {
+  VectorStepper one(env, num_envs, 1);
+  VectorStepper two(env, num_envs, 2);
+  one.Run(0.1 * seconds);  // warm-up: the pools' threads, the states' pages
+  two.Run(0.1 * seconds);
+  return Alternate([&](double slice) { return one.Run(slice); },
+                   [&](double slice) { return two.Run(slice); }, seconds);
+}
+
+// The task's own 2-thread ceiling: two threads each stepping a State of their own (no pool,
+// nothing shared but the const Environment) over one thread stepping one. The two cores are
+// virtual and share their physical cores with other tenants: code that keeps a core's execution
+// units busy (libm, physics) loses more to a busy neighbour than ParallelCeiling's chain of
+// dependent operations does (from one minute to the next, 1.5x to 2.0x for the pendulum's step
+// while ParallelCeiling read 1.9x), so a vector env's speedup is read against this figure.
+Paired TaskCeiling(const Environment& env, double seconds) {
+  const auto two = [&](double slice) {
+    double other = 0.0;
+    std::thread thread([&] { other = SingleStateRate(env, slice); });
+    const double mine = SingleStateRate(env, slice);
+    thread.join();
+    return mine + other;
+  };
+  return Alternate([&](double slice) { return SingleStateRate(env, slice); }, two, seconds);
 }
 
 // The machine's own 2-thread / 1-thread throughput on pure arithmetic right now: the machine is
@@ -135,6 +204,7 @@ double Median(std::vector<double> values) {
 
 struct Samples {
   std::vector<double> single, vector_1, vector_2, raw, ceiling;
+  std::vector<double> speedups, task_ceilings;  // the pairs' ratios, every repetition's
 };
 
 json Figures(const std::string& name, const std::vector<double>& samples) {
@@ -148,8 +218,12 @@ json BenchTask(const std::string& name, const Settings& settings) {
   Samples s;
   for (int rep = 0; rep < settings.repetitions; ++rep) {
     s.single.push_back(SingleStateRate(*env, settings.seconds));
-    s.vector_1.push_back(VectorRate(*env, settings.num_envs, 1, settings.seconds));
-    s.vector_2.push_back(VectorRate(*env, settings.num_envs, 2, settings.seconds));
+    const Paired vector = VectorRates(*env, settings.num_envs, settings.seconds);
+    s.vector_1.push_back(vector.one);
+    s.vector_2.push_back(vector.two);
+    s.speedups.insert(s.speedups.end(), vector.ratios.begin(), vector.ratios.end());
+    const Paired task = TaskCeiling(*env, 0.5 * settings.seconds);
+    s.task_ceilings.insert(s.task_ceilings.end(), task.ratios.begin(), task.ratios.end());
     s.ceiling.push_back(ParallelCeiling(0.2 * settings.seconds));
 #if RLSF_HAVE_MUJOCO
     if (mujoco) s.raw.push_back(RawPhysicsStepsPerSecond(name, settings.seconds));
@@ -159,7 +233,9 @@ json BenchTask(const std::string& name, const Settings& settings) {
   row.update(Figures("single_state_steps_per_second", s.single));
   row.update(Figures("vector_1_thread_steps_per_second", s.vector_1));
   row.update(Figures("vector_2_threads_steps_per_second", s.vector_2));
-  row["speedup_2_threads_over_1"] = Median(s.vector_2) / Median(s.vector_1);
+  // The medians of the pairs' ratios (each pair: two slices moments apart).
+  row.update(Figures("speedup_2_threads_over_1", s.speedups));
+  row.update(Figures("task_2_thread_ceiling", s.task_ceilings));
   row.update(Figures("machine_2_thread_ceiling", s.ceiling));
   if (mujoco && !s.raw.empty()) {
     row.update(Figures("raw_physics_steps_per_second", s.raw));
