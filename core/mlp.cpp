@@ -251,10 +251,7 @@ void MlpWorkspace::ParallelFor(std::size_t n,
 }
 
 ThreadPool& MlpWorkspace::pool() {
-  if (pool_ == nullptr) {
-    pool_ = std::make_unique<ThreadPool>(num_threads_);
-    chunk_claims_ = std::make_unique<ChunkClaim[]>(static_cast<std::size_t>(num_threads_));
-  }
+  if (pool_ == nullptr) pool_ = std::make_unique<ThreadPool>(num_threads_);
   return *pool_;
 }
 
@@ -264,23 +261,8 @@ void MlpWorkspace::RunChunks(int threads, int count, Chunk& chunk) {
     for (int c = 0; c < count; ++c) chunk(c);
     return;
   }
-  RLSF_CHECK(pool_ != nullptr && threads <= pool_->num_threads()) << "threads " << threads;
-  // Owner t's next unstarted chunk, on a line of its own: the owner takes its chunks with
-  // uncontended increments.
-  ChunkClaim* next = chunk_claims_.get();
-  const auto share_begin = [&](int t) {
-    return static_cast<int>(static_cast<std::int64_t>(count) * t / threads);
-  };
-  for (int t = 0; t < threads; ++t) next[t].next.store(share_begin(t), std::memory_order_relaxed);
-  pool_->ParallelFor(static_cast<std::size_t>(threads), [&](std::size_t part, std::size_t) {
-    for (int k = 0; k < threads; ++k) {
-      const int owner = (static_cast<int>(part) + k) % threads;
-      const int end = share_begin(owner + 1);
-      for (int c = next[owner].next.fetch_add(1); c < end; c = next[owner].next.fetch_add(1)) {
-        chunk(c);
-      }
-    }
-  });
+  pool_->ParallelForChunks(static_cast<std::size_t>(count),
+                           [&chunk](std::size_t c) { chunk(static_cast<int>(c)); });
 }
 
 MlpWorkspace::MlpWorkspace(MlpWorkspace&&) noexcept = default;

@@ -25,7 +25,6 @@
 // nothing is allocated after a workspace has seen its largest batch. The Eigen kernels are the
 // portable fallback; Eigen's products allocate their packing buffers on each call.
 
-#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -105,22 +104,18 @@ class MlpWorkspace {
 
  private:
   friend class Mlp;
-  // Calls chunk(c) for c in [0, count) on `threads` of this workspace's threads. Thread t owns
-  // the t-th contiguous share of the chunks and runs them first, then takes chunks its owners have
-  // not started yet (a thread slowed down by another process holds up no one). Chunk c always gets
-  // the same rows and buffers, whichever thread runs it, so the results do not depend on the
-  // timing; and since the pool runs its part t on thread t, the Backward of a chunk usually runs
-  // on the core whose cache holds that chunk's activations from the Forward.
+  // Calls chunk(c) for c in [0, count) on this workspace's threads (ThreadPool::
+  // ParallelForChunks: each thread its own share first, then others' unstarted chunks), or in
+  // order on this thread when threads == 1. Chunk c always gets the same rows and buffers,
+  // whichever thread runs it, so the results do not depend on the timing; and since a thread
+  // keeps its share on balanced work, the Backward of a chunk usually runs on the core whose
+  // cache holds that chunk's activations from the Forward.
   template <typename Chunk>
   void RunChunks(int threads, int count, Chunk& chunk);
   ThreadPool& pool();  // created on first use
-  struct alignas(64) ChunkClaim {
-    std::atomic<int> next{0};  // the owner's next chunk nobody started (RunChunks)
-  };
   int num_threads_ = 1;
   MlpKernel kernel_ = MlpKernel::kEigen;
-  std::unique_ptr<ThreadPool> pool_;            // created when a batch is first split
-  std::unique_ptr<ChunkClaim[]> chunk_claims_;  // one an owner thread, with the pool
+  std::unique_ptr<ThreadPool> pool_;  // created when a batch is first split
   std::vector<std::unique_ptr<internal::MlpThreadBuffers>> buffers_;  // one a chunk of rows
   std::vector<float> packed_transposed_weights_;  // W_l^T of every layer, for Backward
   // What the last Forward ran, so that Backward can check it is given the matching call.

@@ -74,6 +74,7 @@ ThreadPool::ThreadPool(int num_threads) {
   const auto count = static_cast<std::size_t>(num_threads);
   claimed_ = std::make_unique<LineWord[]>(count);
   done_ = std::make_unique<LineWord[]>(count);
+  share_next_ = std::make_unique<LineWord[]>(count);
   workers_.reserve(count - 1);
   for (std::uint32_t i = 1; i < count; ++i) workers_.emplace_back([this, i] { WorkerLoop(i); });
 }
@@ -162,6 +163,27 @@ bool ThreadPool::TryRunChunk(std::uint64_t word, std::uint32_t chunk) {
     chunks_done_.notify_one();
   }
   return true;
+}
+
+bool ThreadPool::ClaimInShare(std::size_t share, std::uint64_t generation, std::size_t begin,
+                              std::size_t end, std::size_t* chunk) {
+  constexpr std::uint64_t kIndexMask = kMaxShareChunks - 1;
+  const std::uint64_t tag = generation << 24;  // this call's generation, in bits 24-63
+  std::atomic<std::uint64_t>& next = share_next_[share].word;
+  std::uint64_t word = next.load(std::memory_order_relaxed);
+  for (;;) {
+    std::uint64_t index = 0;
+    if ((word & ~kIndexMask) != tag) {
+      index = begin;  // an earlier call's word: nobody has started the share in this call
+    } else {
+      index = word & kIndexMask;
+      if (index >= end) return false;
+    }
+    if (next.compare_exchange_weak(word, tag | (index + 1), std::memory_order_relaxed)) {
+      *chunk = index;
+      return true;
+    }
+  }
 }
 
 void ThreadPool::WaitForChunks(std::uint64_t word, std::uint32_t num_chunks) {

@@ -9,6 +9,7 @@
 //
 // The calling thread takes part in the work: a pool of num_threads runs num_threads - 1 workers.
 
+#include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <cstddef>
@@ -19,6 +20,8 @@
 #include <thread>
 #include <type_traits>
 #include <vector>
+
+#include "core/check.h"
 
 namespace rlsf {
 
@@ -62,12 +65,46 @@ class ThreadPool {
     }
   }
 
+  // Calls fn(c) once for every c in [0, count), balancing the load: thread t (the caller is 0)
+  // first runs the t-th of min(count, num_threads) contiguous shares of [0, count), in order,
+  // then the chunks of other shares that nobody has started (the next share's first). So on
+  // balanced work each thread keeps its share, and its data stays in its core's cache from one
+  // call to the next, while a thread slowed down by another process hands its last chunks to the
+  // others. Which thread runs a chunk must not matter to the result. count < 2^24 (checked);
+  // otherwise the same rules as ParallelFor.
+  template <typename Fn>
+  void ParallelForChunks(std::size_t count, Fn&& fn) {
+    const std::size_t shares = std::min<std::size_t>(count, workers_.size() + 1);
+    if (shares <= 1) {
+      for (std::size_t c = 0; c < count; ++c) fn(c);
+      return;
+    }
+    RLSF_CHECK(count < kMaxShareChunks) << "ParallelForChunks of " << count << " chunks";
+    const std::uint64_t generation = ++share_generation_;
+    ParallelFor(shares, [this, count, shares, generation, &fn](std::size_t part, std::size_t) {
+      for (std::size_t k = 0; k < shares; ++k) {
+        const std::size_t share = (part + k) % shares;
+        std::size_t chunk = 0;
+        while (ClaimInShare(share, generation, count * share / shares, count * (share + 1) / shares,
+                            &chunk)) {
+          fn(chunk);
+        }
+      }
+    });
+  }
+
   static constexpr int kMaxThreads = 1024;
 
  private:
   using ChunkFunction = void (*)(void* callable, std::size_t begin, std::size_t end);
 
   static constexpr std::size_t kInlineBytes = 32;
+
+  // ParallelForChunks: claims the next unstarted chunk of the share [begin, end) in call
+  // `generation` (the first claim in a call starts the share); false when none is left.
+  static constexpr std::size_t kMaxShareChunks = std::size_t{1} << 24;
+  bool ClaimInShare(std::size_t share, std::uint64_t generation, std::size_t begin, std::size_t end,
+                    std::size_t* chunk);
 
   // inline_bytes > 0: *callable is trivially copyable and that big; the job runs a copy of it.
   void Run(std::size_t n, void* callable, ChunkFunction function, std::size_t inline_bytes);
@@ -103,6 +140,11 @@ class ThreadPool {
   };
   std::unique_ptr<LineWord[]> claimed_;
   std::unique_ptr<LineWord[]> done_;
+  // ParallelForChunks: share t's call generation (bits 24-63; wraps after 2^40 calls) | next
+  // unstarted chunk (bits 0-23), on a line its owner claims from (so that on balanced work it
+  // stays in the owner's cache); and the generation of the last call (the caller's).
+  std::unique_ptr<LineWord[]> share_next_;
+  std::uint64_t share_generation_ = 0;
 
   // Written rarely (a thread falls asleep, a chunk throws, the pool stops): shared by every core's
   // cache, so reading them each call costs nothing.

@@ -181,6 +181,49 @@ TEST(ThreadPoolTest, LargeOrNonTrivialCallablesRunInPlace) {
   }
 }
 
+TEST(ThreadPoolTest, ParallelForChunksRunsEveryChunkOnce) {
+  for (const int threads : {1, 2, 3}) {
+    ThreadPool pool(threads);
+    for (const std::size_t count : {0, 1, 2, 5, 64, 1000}) {
+      for (int call = 0; call < 20; ++call) {
+        std::vector<std::atomic<int>> runs(count);
+        pool.ParallelForChunks(count, [&](std::size_t c) { runs[c].fetch_add(1); });
+        for (std::size_t c = 0; c < count; ++c) {
+          ASSERT_EQ(runs[c].load(), 1) << threads << " threads, count " << count << ", chunk " << c;
+        }
+      }
+    }
+  }
+}
+
+TEST(ThreadPoolTest, ParallelForChunksHandsASlowThreadsChunksToTheOthers) {
+  // Chunks 4-7 are the worker's share; the worker sleeps in chunk 4, so the caller, done with
+  // chunks 0-3 in microseconds, takes chunks 5-7, which nobody has started.
+  ThreadPool pool(2);
+  const std::thread::id caller = std::this_thread::get_id();
+  std::vector<std::thread::id> ran_on(8);
+  pool.ParallelForChunks(8, [&](std::size_t c) {
+    ran_on[c] = std::this_thread::get_id();
+    if (c == 4 && ran_on[c] != caller) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  });
+  for (std::size_t c = 0; c < 4; ++c) EXPECT_EQ(ran_on[c], caller) << "chunk " << c;
+  for (std::size_t c = 5; c < 8; ++c) EXPECT_EQ(ran_on[c], caller) << "chunk " << c;
+}
+
+TEST(ThreadPoolTest, ParallelForChunksPassesExceptions) {
+  ThreadPool pool(2);
+  for (int call = 0; call < 20; ++call) {
+    EXPECT_THROW(pool.ParallelForChunks(16,
+                                        [](std::size_t c) {
+                                          if (c == 11) throw std::runtime_error("chunk 11");
+                                        }),
+                 std::runtime_error);
+  }
+  std::atomic<int> total{0};
+  pool.ParallelForChunks(16, [&](std::size_t c) { total += static_cast<int>(c); });
+  EXPECT_EQ(total.load(), 120);
+}
+
 TEST(ThreadPoolTest, RejectsThreadCountsOutOfRange) {
   for (const int bad : {0, -1, ThreadPool::kMaxThreads + 1}) {
     try {
