@@ -44,6 +44,15 @@ VectorEnv::VectorEnv(const Environment& env, int num_envs, std::uint64_t run_see
   }
   observations_.assign(n * obs_dim_, 0.0);
   slots_.resize(n);
+  // The pool's own split of [0, num_parts): part p is the p-th near-equal range of the slots.
+  const int num_parts = std::min(num_envs_, pool_->num_threads());
+  parts_.resize(static_cast<std::size_t>(num_parts));
+  for (int p = 0; p < num_parts; ++p) {
+    Part& part = parts_[static_cast<std::size_t>(p)];
+    part.begin = static_cast<int>(static_cast<std::int64_t>(num_envs_) * p / num_parts);
+    part.end = static_cast<int>(static_cast<std::int64_t>(num_envs_) * (p + 1) / num_parts);
+    part.finished.resize(static_cast<std::size_t>(part.end - part.begin));
+  }
   finished_.reserve(std::max<std::size_t>(2 * n, 256));
   Reset(run_seed);
 }
@@ -58,7 +67,7 @@ void VectorEnv::Reset(std::uint64_t run_seed) {
   run_seed_ = run_seed;
   total_steps_ = 0;
   finished_.clear();
-  finished_in_step_.store(0, std::memory_order_relaxed);
+  for (Part& part : parts_) part.num_finished = 0;
   for (int i = 0; i < num_envs_; ++i) {
     slots_[static_cast<std::size_t>(i)] = Slot();
     ResetSlot(i);
@@ -90,17 +99,26 @@ void VectorEnv::CheckActions(std::span<const double> actions) const {
 
 void VectorEnv::Step(std::span<const double> actions) {
   CheckActions(actions);
-  pool_->ParallelFor(
-      static_cast<std::size_t>(num_envs_), [this, actions](std::size_t begin, std::size_t end) {
-        for (std::size_t i = begin; i < end; ++i) {
-          StepSlot(static_cast<int>(i), actions.subspan(i * action_dim_, action_dim_));
-        }
-      });
+  pool_->ParallelFor(parts_.size(), [this, actions](std::size_t begin, std::size_t end) {
+    for (std::size_t p = begin; p < end; ++p) StepPart(parts_[p], actions);
+  });
   total_steps_ += static_cast<std::uint64_t>(num_envs_);
   CollectFinished();
 }
 
-void VectorEnv::StepSlot(int slot, std::span<const double> action) {
+void VectorEnv::StepPart(Part& part, std::span<const double> actions) {
+  // Written only when it changes, so that on the steps without an ending the line stays shared
+  // with the caller, who reads it after each Step.
+  if (part.num_finished != 0) part.num_finished = 0;
+  for (int slot = part.begin; slot < part.end; ++slot) {
+    const auto i = static_cast<std::size_t>(slot);
+    if (StepSlot(slot, actions.subspan(i * action_dim_, action_dim_))) {
+      part.finished[static_cast<std::size_t>(part.num_finished++)] = slot;
+    }
+  }
+}
+
+bool VectorEnv::StepSlot(int slot, std::span<const double> action) {
   const auto i = static_cast<std::size_t>(slot);
   Transition& transition = transitions_[i];
   env_.Step(action, states_[i].get(), &transition);
@@ -114,26 +132,24 @@ void VectorEnv::StepSlot(int slot, std::span<const double> action) {
   if (!transition.terminated && !transition.truncated) {
     std::copy(transition.observation.begin(), transition.observation.end(),
               observations_.begin() + static_cast<std::ptrdiff_t>(i * obs_dim_));
-    return;
+    return false;
   }
   s.finished = EpisodeStats{slot,     s.episode,         s.episode_return,     s.true_cost,
                             s.length, s.violation_steps, transition.terminated};
-  s.just_finished = true;
-  finished_in_step_.fetch_add(1, std::memory_order_relaxed);  // the pool's join orders it
   s.episode += 1;
   s.episode_return = s.true_cost = 0.0;
   s.length = s.violation_steps = 0;
   ResetSlot(slot);
+  return true;
 }
 
 void VectorEnv::CollectFinished() {
-  if (finished_in_step_.load(std::memory_order_relaxed) == 0) return;
-  finished_in_step_.store(0, std::memory_order_relaxed);
-  // On the calling thread, in slot order, so that the list's order does not depend on threads.
-  for (Slot& s : slots_) {
-    if (!s.just_finished) continue;
-    finished_.push_back(s.finished);
-    s.just_finished = false;
+  // On the calling thread, parts in order and each part's slots in order: slot order, so that the
+  // list's order does not depend on threads.
+  for (const Part& part : parts_) {
+    for (int k = 0; k < part.num_finished; ++k) {
+      finished_.push_back(slots_[static_cast<std::size_t>(part.finished[k])].finished);
+    }
   }
 }
 

@@ -16,7 +16,6 @@
 // so the trajectories do not depend on the thread count or on how slots are split into chunks.
 // The Environment must outlive the VectorEnv. Stepping allocates nothing (see finished_episodes()).
 
-#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -81,12 +80,27 @@ class VectorEnv {
     double true_cost = 0.0;
     int length = 0;
     int violation_steps = 0;
-    bool just_finished = false;  // an episode ended in the last Step; its stats are in `finished`
-    EpisodeStats finished;
+    EpisodeStats finished;  // the last episode that ended in this slot
+  };
+
+  // A contiguous range of slots that one of the pool's threads steps (part p on thread p, see
+  // ThreadPool::ParallelFor), with the slots whose episode ended in the last Step, in slot order:
+  // written by that thread only, so that the caller reads one line a part and the stats of the
+  // episodes that ended, not every slot's line (half of them in the other core's cache), on the
+  // steps where some episode ended (most steps, for tasks with short episodes). One part a thread
+  // and no stealing between them: a vector step takes microseconds, about what a look at another
+  // thread's cache line costs on a machine whose cores are far apart.
+  struct alignas(64) Part {
+    int begin = 0;
+    int end = 0;
+    int num_finished = 0;
+    std::vector<int> finished;  // (end - begin) reserved; the first num_finished are this step's
   };
 
   void CheckActions(std::span<const double> actions) const;
-  void StepSlot(int slot, std::span<const double> action);
+  void StepPart(Part& part, std::span<const double> actions);
+  // Returns whether the slot's episode ended (its stats are then in slots_[slot].finished).
+  bool StepSlot(int slot, std::span<const double> action);
   void ResetSlot(int slot);
   void CollectFinished();
 
@@ -101,12 +115,10 @@ class VectorEnv {
   std::vector<Transition> transitions_;         // (num_envs)
   std::vector<double> observations_;            // (num_envs x obs_dim)
   std::vector<Slot> slots_;                     // (num_envs)
+  std::vector<Part> parts_;                     // (min(num_envs, the pool's threads))
   // Written by the calling thread each step: a line of its own, away from the fields above.
   alignas(64) std::uint64_t total_steps_ = 0;
   std::vector<EpisodeStats> finished_;
-  // Episodes that ended in the current Step: lets CollectFinished skip its scan of every slot's
-  // cache line (half of them written by other threads) on the steps where none ended, i.e. most.
-  alignas(64) std::atomic<int> finished_in_step_{0};
 };
 
 }  // namespace rlsf::envs
