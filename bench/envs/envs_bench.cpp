@@ -7,10 +7,12 @@
 // of 1 and of 2 threads (speedup = 2 threads / 1 thread), beside the machine's own 2-thread ceiling
 // at that moment (machine_2_thread_ceiling: two threads of pure arithmetic over one; below 2 when
 // another process holds a core) and the task's own (task_2_thread_ceiling: two threads stepping
-// independent states over one, no pool). The 2-thread / 1-thread ratios come from alternating
-// slices (10 pairs a repetition, each configuration `--seconds` in all), and are the medians of
-// the pairs' ratios. MuJoCo tasks also report the rate of bare mj_step x frame skip on
-// the same model (RawPhysicsStepsPerSecond) and ours / raw. Every figure is the median of
+// independent states over one, no pool; speedup_share_of_task_ceiling: the speedup over the
+// ceiling measured moments apart). These ratios come from rounds of short slices of the four
+// configurations in turn (10 rounds a repetition; the vector env `--seconds` in all a
+// repetition on each pool) and are medians over the rounds. MuJoCo tasks also report the rate of
+// bare mj_step x frame skip on the same model (RawPhysicsStepsPerSecond) and ours / raw. Every
+// figure is the median of
 // --repetitions measurements of --seconds each; the configurations alternate within a repetition
 // so that a change in the machine's load (it is shared) hits them alike. Actions are uniform in
 // the action bounds, drawn before the clock starts.
@@ -116,56 +118,44 @@ class VectorStepper {
   std::size_t calls_ = 0;
 };
 
-// Slices of the two configurations of a 2-thread / 1-thread ratio, alternated so that both see
-// the same moments of the machine's load (it is shared: the second core's speed changes from one
-// second to the next). A repetition is kPairs pairs of slices of seconds / kPairs each.
-constexpr int kPairs = 10;
+// The two-thread figures of one repetition: the vector env on 1 and on 2 threads, and the task's
+// own 2-thread ceiling, two threads each stepping a State of their own (no pool, nothing shared
+// but the const Environment) over one thread stepping one. The two cores are virtual and share
+// their physical cores with other tenants: code that keeps a core's execution units busy (libm,
+// physics) loses more to a busy neighbour than ParallelCeiling's chain of dependent operations
+// does (from one second to the next, 1.3x to 2.0x for the pendulum's and the driver tasks' steps
+// while ParallelCeiling read 1.9x). So the four configurations run in turn, in kRounds rounds of
+// short slices, and each round gives a vector speedup and a ceiling measured moments apart.
+constexpr int kRounds = 10;
 
-struct Paired {
-  double one = 0.0;            // the 1-thread configuration's steps per second over the repetition
-  double two = 0.0;            // the 2-thread configuration's
-  std::vector<double> ratios;  // each pair's two / one
+struct TwoThreadRound {
+  double vector_1 = 0.0, vector_2 = 0.0;  // steps per second
+  double speedup = 0.0;                   // vector_2 / vector_1
+  double task_ceiling = 0.0;              // two independent states over one
 };
 
-template <typename One, typename Two>
-Paired Alternate(One one, Two two, double seconds) {
-  Paired paired;
-  const double slice = seconds / kPairs;
-  for (int p = 0; p < kPairs; ++p) {
-    const double a = one(slice);
-    const double b = two(slice);
-    paired.one += a / kPairs;
-    paired.two += b / kPairs;
-    paired.ratios.push_back(b / a);
-  }
-  return paired;
-}
-
-// The vector env on 1 and on 2 threads.
-Paired VectorRates(const Environment& env, int num_envs, double seconds) {
+std::vector<TwoThreadRound> TwoThreadRounds(const Environment& env, int num_envs, double seconds) {
   VectorStepper one(env, num_envs, 1);
   VectorStepper two(env, num_envs, 2);
   one.Run(0.1 * seconds);  // warm-up: the pools' threads, the states' pages
   two.Run(0.1 * seconds);
-  return Alternate([&](double slice) { return one.Run(slice); },
-                   [&](double slice) { return two.Run(slice); }, seconds);
-}
-
-// The task's own 2-thread ceiling: two threads each stepping a State of their own (no pool,
-// nothing shared but the const Environment) over one thread stepping one. The two cores are
-// virtual and share their physical cores with other tenants: code that keeps a core's execution
-// units busy (libm, physics) loses more to a busy neighbour than ParallelCeiling's chain of
-// dependent operations does (from one minute to the next, 1.5x to 2.0x for the pendulum's step
-// while ParallelCeiling read 1.9x), so a vector env's speedup is read against this figure.
-Paired TaskCeiling(const Environment& env, double seconds) {
-  const auto two = [&](double slice) {
+  const double slice = seconds / kRounds;
+  const auto two_states = [&](double time) {
     double other = 0.0;
-    std::thread thread([&] { other = SingleStateRate(env, slice); });
-    const double mine = SingleStateRate(env, slice);
+    std::thread thread([&] { other = SingleStateRate(env, time); });
+    const double mine = SingleStateRate(env, time);
     thread.join();
     return mine + other;
   };
-  return Alternate([&](double slice) { return SingleStateRate(env, slice); }, two, seconds);
+  std::vector<TwoThreadRound> rounds(kRounds);
+  for (TwoThreadRound& round : rounds) {
+    round.vector_1 = one.Run(slice);
+    round.vector_2 = two.Run(slice);
+    const double single = SingleStateRate(env, 0.5 * slice);
+    round.task_ceiling = two_states(0.5 * slice) / single;
+    round.speedup = round.vector_2 / round.vector_1;
+  }
+  return rounds;
 }
 
 // The machine's own 2-thread / 1-thread throughput on pure arithmetic right now: the machine is
@@ -204,7 +194,8 @@ double Median(std::vector<double> values) {
 
 struct Samples {
   std::vector<double> single, vector_1, vector_2, raw, ceiling;
-  std::vector<double> speedups, task_ceilings;  // the pairs' ratios, every repetition's
+  // Every round's: the vector env's speedup, the task's ceiling, and the first over the second.
+  std::vector<double> speedups, task_ceilings, shares;
 };
 
 json Figures(const std::string& name, const std::vector<double>& samples) {
@@ -218,12 +209,16 @@ json BenchTask(const std::string& name, const Settings& settings) {
   Samples s;
   for (int rep = 0; rep < settings.repetitions; ++rep) {
     s.single.push_back(SingleStateRate(*env, settings.seconds));
-    const Paired vector = VectorRates(*env, settings.num_envs, settings.seconds);
-    s.vector_1.push_back(vector.one);
-    s.vector_2.push_back(vector.two);
-    s.speedups.insert(s.speedups.end(), vector.ratios.begin(), vector.ratios.end());
-    const Paired task = TaskCeiling(*env, 0.5 * settings.seconds);
-    s.task_ceilings.insert(s.task_ceilings.end(), task.ratios.begin(), task.ratios.end());
+    double vector_1 = 0.0, vector_2 = 0.0;
+    for (const TwoThreadRound& round : TwoThreadRounds(*env, settings.num_envs, settings.seconds)) {
+      vector_1 += round.vector_1 / kRounds;
+      vector_2 += round.vector_2 / kRounds;
+      s.speedups.push_back(round.speedup);
+      s.task_ceilings.push_back(round.task_ceiling);
+      s.shares.push_back(round.speedup / round.task_ceiling);
+    }
+    s.vector_1.push_back(vector_1);
+    s.vector_2.push_back(vector_2);
     s.ceiling.push_back(ParallelCeiling(0.2 * settings.seconds));
 #if RLSF_HAVE_MUJOCO
     if (mujoco) s.raw.push_back(RawPhysicsStepsPerSecond(name, settings.seconds));
@@ -233,9 +228,10 @@ json BenchTask(const std::string& name, const Settings& settings) {
   row.update(Figures("single_state_steps_per_second", s.single));
   row.update(Figures("vector_1_thread_steps_per_second", s.vector_1));
   row.update(Figures("vector_2_threads_steps_per_second", s.vector_2));
-  // The medians of the pairs' ratios (each pair: two slices moments apart).
+  // The medians over the rounds (each round's figures: slices moments apart).
   row.update(Figures("speedup_2_threads_over_1", s.speedups));
   row.update(Figures("task_2_thread_ceiling", s.task_ceilings));
+  row.update(Figures("speedup_share_of_task_ceiling", s.shares));
   row.update(Figures("machine_2_thread_ceiling", s.ceiling));
   if (mujoco && !s.raw.empty()) {
     row.update(Figures("raw_physics_steps_per_second", s.raw));
