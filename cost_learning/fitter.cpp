@@ -68,6 +68,9 @@ FitProblem::FitProblem(CostModel* model, const FitData& data, LossKind loss, dou
   }
   rows_ = data_.rows();
   if (rows_ == 0) throw InputError("feedback", "no states", "at least one labelled state");
+  for (const RowBlock& block : data_.blocks) {
+    block_rows_.push_back(static_cast<std::int64_t>(block.features.size()) / data_.dimension);
+  }
 }
 
 std::int64_t FitProblem::NumSamples() const {
@@ -156,9 +159,10 @@ bool FitProblem::Evaluate(const double* x, double* objective, double* gradient) 
 }
 
 std::int64_t FitProblem::FindRow(std::int64_t row, std::size_t* block) const {
-  for (std::size_t b = 0; b < data_.blocks.size(); ++b) {
-    const std::int64_t n =
-        static_cast<std::int64_t>(data_.blocks[b].features.size()) / data_.dimension;
+  // Rows counted once in the constructor: a division a block for each of the minibatch's rows
+  // was 15% of the gather's time.
+  for (std::size_t b = 0; b < block_rows_.size(); ++b) {
+    const std::int64_t n = block_rows_[b];
     if (row < n) {
       *block = b;
       return row;

@@ -85,6 +85,7 @@ class FitProblem : public solvers::Problem {
   double l2_;
   int chunk_rows_;
   std::int64_t rows_;
+  std::vector<std::int64_t> block_rows_;  // rows in each of data_.blocks (for FindRow)
   mutable std::vector<float> batch_features_, logits_, dlogits_;
   mutable std::vector<std::uint8_t> batch_labels_;
   mutable std::vector<const float*> batch_rows_;
