@@ -36,8 +36,8 @@ std::uint32_t NumChunks(std::uint64_t word) {
   return static_cast<std::uint32_t>(word & kChunkMask);
 }
 
-// Pauses until done() or stop(); at every clock read (every kPausesPerClockRead pauses) it calls
-// look_around() and, after kPauseBudget, yields between looks. Returns done() || stop() once
+// Pauses until done(); at every clock read (every kPausesPerClockRead pauses) it calls
+// look_around() and, after kPauseBudget, yields between looks. Returns done() as it is once
 // kAwakeBudget has passed.
 template <typename Done, typename LookAround>
 bool SpinUntil(Done done, LookAround look_around) {

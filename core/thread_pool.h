@@ -123,7 +123,7 @@ class ThreadPool {
   // In the usual case a call moves two cache lines between cores: the job line to each worker, and
   // each worker's done line back; the claim lines stay with their workers.
 
-  // The job line: the job's word, counter (bits 16-63, never wraps) | number of chunks (0-15),
+  // The job line: the job's word, counter (bits 16-63) | number of chunks (bits 0-15),
   // and its fields, written by the caller before it publishes the word (so that the worker's one
   // miss on the word brings them), read by a thread only after it claimed a chunk of that job (so
   // never while the caller rewrites them for the next job).
