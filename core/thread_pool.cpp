@@ -56,11 +56,6 @@ bool SpinUntil(Done done, LookAround look_around) {
 
 }  // namespace
 
-// The job's word, fields and inline callable share one cache line.
-static_assert(sizeof(std::atomic<std::uint64_t>) + sizeof(std::size_t) + sizeof(void*) +
-                  sizeof(void (*)()) + 32 <=
-              64);
-
 int ThreadPool::DefaultThreadCount() {
   const unsigned count = std::thread::hardware_concurrency();
   return count == 0 ? 1 : static_cast<int>(std::min<unsigned>(count, kMaxThreads));
@@ -71,6 +66,10 @@ ThreadPool::ThreadPool(int num_threads) {
     throw InputError("threads", std::to_string(num_threads),
                      "an integer in [1, " + std::to_string(kMaxThreads) + "]");
   }
+  static_assert(sizeof(job_word_) + sizeof(n_) + sizeof(callable_) + sizeof(function_) +
+                        sizeof(inline_callable_) <=
+                    64,
+                "the job's word, fields and inline callable share one cache line");
   const auto count = static_cast<std::size_t>(num_threads);
   claimed_ = std::make_unique<LineWord[]>(count);
   done_ = std::make_unique<LineWord[]>(count);

@@ -10,11 +10,13 @@
 
 namespace rlsf::cost_learning {
 
+std::int64_t FitData::BlockRows(std::size_t b) const {
+  return static_cast<std::int64_t>(blocks[b].features.size()) / std::max(dimension, 1);
+}
+
 std::int64_t FitData::rows() const {
   std::int64_t total = 0;
-  for (const RowBlock& block : blocks) {
-    total += static_cast<std::int64_t>(block.features.size()) / std::max(dimension, 1);
-  }
+  for (std::size_t b = 0; b < blocks.size(); ++b) total += BlockRows(b);
   return total;
 }
 
@@ -68,9 +70,7 @@ FitProblem::FitProblem(CostModel* model, const FitData& data, LossKind loss, dou
   }
   rows_ = data_.rows();
   if (rows_ == 0) throw InputError("feedback", "no states", "at least one labelled state");
-  for (const RowBlock& block : data_.blocks) {
-    block_rows_.push_back(static_cast<std::int64_t>(block.features.size()) / data_.dimension);
-  }
+  for (std::size_t b = 0; b < data_.blocks.size(); ++b) block_rows_.push_back(data_.BlockRows(b));
 }
 
 std::int64_t FitProblem::NumSamples() const {
@@ -117,10 +117,11 @@ bool FitProblem::Evaluate(const double* x, double* objective, double* gradient) 
   Load(x, gradient);
   double loss = 0.0;
   if (loss_ == LossKind::kSurrogate) {
-    for (const RowBlock& block : data_.blocks) {
-      const std::int64_t n = static_cast<std::int64_t>(block.features.size()) / data_.dimension;
+    for (std::size_t b = 0; b < data_.blocks.size(); ++b) {
+      const std::int64_t n = block_rows_[b];
       for (std::int64_t begin = 0; begin < n; begin += chunk_rows_) {
-        loss += BlockLoss(block, begin, std::min<std::int64_t>(chunk_rows_, n - begin), gradient);
+        loss += BlockLoss(data_.blocks[b], begin, std::min<std::int64_t>(chunk_rows_, n - begin),
+                          gradient);
       }
     }
   } else {
@@ -159,8 +160,8 @@ bool FitProblem::Evaluate(const double* x, double* objective, double* gradient) 
 }
 
 std::int64_t FitProblem::FindRow(std::int64_t row, std::size_t* block) const {
-  // Rows counted once in the constructor: a division a block for each of the minibatch's rows
-  // was 15% of the gather's time.
+  // block_rows_, counted once in the constructor: a division a block for each of the
+  // minibatch's rows was 15% of the gather's time.
   for (std::size_t b = 0; b < block_rows_.size(); ++b) {
     const std::int64_t n = block_rows_[b];
     if (row < n) {

@@ -31,9 +31,10 @@ struct RowBlock {
 
 struct FitData {
   int dimension = 0;
-  std::vector<RowBlock> blocks;           // for the surrogate
-  const FeedbackSet* segments = nullptr;  // for the exact likelihood (and the surrogate)
-  std::int64_t rows() const;
+  std::vector<RowBlock> blocks;                 // for the surrogate
+  const FeedbackSet* segments = nullptr;        // for the exact likelihood (and the surrogate)
+  std::int64_t BlockRows(std::size_t b) const;  // rows (states) in blocks[b]
+  std::int64_t rows() const;                    // in all the blocks
 };
 FitData FromFeedback(const FeedbackSet& feedback);
 FitData FromBlocks(int dimension, std::span<const float> safe_rows,
@@ -85,7 +86,7 @@ class FitProblem : public solvers::Problem {
   double l2_;
   int chunk_rows_;
   std::int64_t rows_;
-  std::vector<std::int64_t> block_rows_;  // rows in each of data_.blocks (for FindRow)
+  std::vector<std::int64_t> block_rows_;  // data_.BlockRows(b) for each block
   mutable std::vector<float> batch_features_, logits_, dlogits_;
   mutable std::vector<std::uint8_t> batch_labels_;
   mutable std::vector<const float*> batch_rows_;

@@ -44,7 +44,8 @@ VectorEnv::VectorEnv(const Environment& env, int num_envs, std::uint64_t run_see
   }
   observations_.assign(n * obs_dim_, 0.0);
   slots_.resize(n);
-  // The pool's own split of [0, num_parts): part p is the p-th near-equal range of the slots.
+  // Part p is the p-th near-equal range of the slots; Step's ParallelFor over [0, num_parts)
+  // gives each thread one part (part p on thread p).
   const int num_parts = std::min(num_envs_, pool_->num_threads());
   parts_.resize(static_cast<std::size_t>(num_parts));
   for (int p = 0; p < num_parts; ++p) {

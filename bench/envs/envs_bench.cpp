@@ -11,11 +11,10 @@
 // ceiling measured moments apart). These ratios come from rounds of short slices of the four
 // configurations in turn (10 rounds a repetition; the vector env `--seconds` in all a
 // repetition on each pool) and are medians over the rounds. MuJoCo tasks also report the rate of
-// bare mj_step x frame skip on the same model (RawPhysicsStepsPerSecond) and ours / raw. Every
-// figure is the median of
-// --repetitions measurements of --seconds each; the configurations alternate within a repetition
-// so that a change in the machine's load (it is shared) hits them alike. Actions are uniform in
-// the action bounds, drawn before the clock starts.
+// bare mj_step x frame skip on the same model (RawPhysicsStepsPerSecond) and ours / raw. The other
+// figures are medians over --repetitions measurements of --seconds each, the configurations in
+// turn within a repetition so that a change in the machine's load (it is shared) hits them alike.
+// Actions are uniform in the action bounds, drawn before the clock starts.
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
