@@ -25,6 +25,18 @@ int CheckedNumEnvs(int num_envs) {
   return num_envs;
 }
 
+int NumParts(int num_envs, const ThreadPool* pool) {
+  RLSF_CHECK(pool != nullptr);
+  return std::min(num_envs, pool->num_threads());
+}
+
+// A timed Step costs four clock reads on the caller and two on each worker (about 30 ns each) and
+// a look at each worker's clock line, which comes from another core (0.1 us, 2 us when the cores'
+// exchanges are slow). So a Step is timed about once a millisecond (kTimingPeriod), and at most
+// one in kMaxUntimed + 1 (the pendulum's Steps of 64 slots take 3 us).
+constexpr double kTimingPeriod = 1e-3;  // seconds
+constexpr int kMaxUntimed = 63;
+
 }  // namespace
 
 VectorEnv::VectorEnv(const Environment& env, int num_envs, std::uint64_t run_seed, ThreadPool* pool)
@@ -32,8 +44,8 @@ VectorEnv::VectorEnv(const Environment& env, int num_envs, std::uint64_t run_see
       num_envs_(CheckedNumEnvs(num_envs)),
       obs_dim_(static_cast<std::size_t>(env.spec().obs_dim)),
       action_dim_(static_cast<std::size_t>(env.spec().action_dim)),
-      pool_(pool) {
-  RLSF_CHECK(pool_ != nullptr);
+      pool_(pool),
+      split_(num_envs_, NumParts(num_envs_, pool)) {
   RLSF_CHECK(obs_dim_ > 0 && action_dim_ > 0) << env.spec().name << ": empty observation or action";
   const auto n = static_cast<std::size_t>(num_envs_);
   states_.reserve(n);
@@ -44,16 +56,15 @@ VectorEnv::VectorEnv(const Environment& env, int num_envs, std::uint64_t run_see
   }
   observations_.assign(n * obs_dim_, 0.0);
   slots_.resize(n);
-  // Part p is the p-th near-equal range of the slots; Step's ParallelFor over [0, num_parts)
-  // gives each thread one part (part p on thread p).
-  const int num_parts = std::min(num_envs_, pool_->num_threads());
-  parts_.resize(static_cast<std::size_t>(num_parts));
-  for (int p = 0; p < num_parts; ++p) {
-    Part& part = parts_[static_cast<std::size_t>(p)];
-    part.begin = static_cast<int>(static_cast<std::int64_t>(num_envs_) * p / num_parts);
-    part.end = static_cast<int>(static_cast<std::int64_t>(num_envs_) * (p + 1) / num_parts);
-    part.finished.resize(static_cast<std::size_t>(part.end - part.begin));
-  }
+  // Step's ParallelFor over [0, num_parts) gives each thread one part (part p on thread p); the
+  // parts start near-equal, and a part may grow to all but one slot of each other part.
+  const auto num_parts = static_cast<std::size_t>(split_.parts());
+  parts_.resize(num_parts);
+  for (Part& part : parts_) part.finished.resize(n);
+  part_clocks_.resize(num_parts);
+  sample_starts_.resize(num_parts);
+  sample_ends_.resize(num_parts);
+  ApplySplit();
   finished_.reserve(std::max<std::size_t>(2 * n, 256));
   Reset(run_seed);
 }
@@ -98,13 +109,58 @@ void VectorEnv::CheckActions(std::span<const double> actions) const {
   }
 }
 
+int VectorEnv::part_begin(int p) const {
+  RLSF_CHECK(p >= 0 && p <= num_parts()) << "part " << p << " of " << num_parts();
+  return split_.begin(p);
+}
+
+void VectorEnv::set_balancing(bool on) {
+  balancing_ = on;
+  split_.Reset();
+  ApplySplit();
+}
+
+void VectorEnv::ApplySplit() {
+  for (std::size_t p = 0; p < parts_.size(); ++p) {
+    parts_[p].begin = split_.begin(static_cast<int>(p));
+    parts_[p].end = split_.begin(static_cast<int>(p) + 1);
+  }
+}
+
 void VectorEnv::Step(std::span<const double> actions) {
   CheckActions(actions);
-  pool_->ParallelFor(parts_.size(), [this, actions](std::size_t begin, std::size_t end) {
-    for (std::size_t p = begin; p < end; ++p) StepPart(parts_[p], actions);
+  const bool timed = balancing_ && parts_.size() > 1 && untimed_left_-- == 0;
+  const Clock::time_point call_start = timed ? Clock::now() : Clock::time_point();
+  pool_->ParallelFor(parts_.size(), [this, actions, timed](std::size_t begin, std::size_t end) {
+    for (std::size_t p = begin; p < end; ++p) {
+      if (!timed) {
+        StepPart(parts_[p], actions);
+        continue;
+      }
+      PartClock& clock = part_clocks_[p];
+      clock.start = Clock::now();
+      StepPart(parts_[p], actions);
+      clock.end = Clock::now();
+    }
   });
+  const Clock::time_point returned = timed ? Clock::now() : Clock::time_point();
   total_steps_ += static_cast<std::uint64_t>(num_envs_);
   CollectFinished();
+  if (timed) Rebalance(call_start, returned);
+}
+
+void VectorEnv::Rebalance(Clock::time_point call_start, Clock::time_point returned) {
+  const auto since_start = [call_start](Clock::time_point t) {
+    return std::chrono::duration<double>(t - call_start).count();
+  };
+  for (std::size_t p = 0; p < parts_.size(); ++p) {
+    sample_starts_[p] = since_start(part_clocks_[p].start);
+    sample_ends_[p] = since_start(part_clocks_[p].end);
+  }
+  const double call = since_start(returned);
+  untimed_left_ =
+      call >= kTimingPeriod ? 0 : std::min(kMaxUntimed, static_cast<int>(kTimingPeriod / call));
+  if (split_.Update(sample_starts_, sample_ends_, call)) ApplySplit();
 }
 
 void VectorEnv::StepPart(Part& part, std::span<const double> actions) {

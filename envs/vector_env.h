@@ -16,11 +16,13 @@
 // so the trajectories do not depend on the thread count or on how slots are split into chunks.
 // The Environment must outlive the VectorEnv. Stepping allocates nothing (see finished_episodes()).
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <span>
 #include <vector>
 
+#include "core/split_balancer.h"
 #include "core/thread_pool.h"
 #include "envs/environment.h"
 
@@ -71,6 +73,20 @@ class VectorEnv {
 
   std::uint64_t total_steps() const { return total_steps_; }  // env steps since the last Reset
 
+  // The split of the slots between the pool's threads: part p, stepped by thread p (the caller is
+  // thread 0), is the slots [part_begin(p), part_begin(p + 1)), p in [0, num_parts()); there are
+  // min(num_envs, the pool's threads) parts, each of at least one slot.
+  int num_parts() const { return static_cast<int>(parts_.size()); }
+  int part_begin(int p) const;  // p in [0, num_parts()]; part_begin(num_parts()) = num_envs
+  // Balancing, on by default: a Step about once a millisecond (at most one in 64) times each
+  // thread's part and the hand-offs between the threads, and the split follows the timings
+  // (core/split_balancer.h), so that a thread slowed down by another process, or a worker that
+  // starts late, does not keep the others waiting at every step. Off: near-equal parts, fixed.
+  // Neither changes the trajectories or the order of finished_episodes(). Switching it (either way)
+  // starts again from near-equal parts.
+  void set_balancing(bool on);
+  bool balancing() const { return balancing_; }
+
  private:
   // One slot's episode in progress; a cache line each, so that threads stepping neighbouring
   // slots do not share lines.
@@ -89,12 +105,20 @@ class VectorEnv {
   // episodes that ended, not every slot's line (half of them in the other core's cache), on the
   // steps where some episode ended (most steps, for tasks with short episodes). One part a thread
   // and no stealing between them: a vector step takes microseconds, about what a look at another
-  // thread's cache line costs on a machine whose cores are far apart.
+  // thread's cache line costs on a machine whose cores are far apart; the parts' sizes follow
+  // the threads' measured speeds instead (set_balancing).
   struct alignas(64) Part {
     int begin = 0;
     int end = 0;
     int num_finished = 0;
-    std::vector<int> finished;  // (end - begin) reserved; the first num_finished are this step's
+    std::vector<int> finished;  // (num_envs) reserved; the first num_finished are this step's
+  };
+
+  // When a part's thread started and ended it in the last timed Step; written by that thread, a
+  // line each, read by the caller after the Step.
+  using Clock = std::chrono::steady_clock;
+  struct alignas(64) PartClock {
+    Clock::time_point start, end;
   };
 
   void CheckActions(std::span<const double> actions) const;
@@ -103,6 +127,9 @@ class VectorEnv {
   bool StepSlot(int slot, std::span<const double> action);
   void ResetSlot(int slot);
   void CollectFinished();
+  // After a timed Step: feeds the timings to split_ and applies its boundaries to parts_.
+  void Rebalance(Clock::time_point call_start, Clock::time_point returned);
+  void ApplySplit();
 
   // Read by every thread each step.
   const Environment& env_;
@@ -116,9 +143,14 @@ class VectorEnv {
   std::vector<double> observations_;            // (num_envs x obs_dim)
   std::vector<Slot> slots_;                     // (num_envs)
   std::vector<Part> parts_;                     // (min(num_envs, the pool's threads))
+  std::vector<PartClock> part_clocks_;          // (parts)
   // Written by the calling thread each step: a line of its own, away from the fields above.
   alignas(64) std::uint64_t total_steps_ = 0;
   std::vector<EpisodeStats> finished_;
+  bool balancing_ = true;
+  int untimed_left_ = 0;  // Steps before the next timed one
+  SplitBalancer split_;
+  std::vector<double> sample_starts_, sample_ends_;  // (parts) scratch for Rebalance
 };
 
 }  // namespace rlsf::envs

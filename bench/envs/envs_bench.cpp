@@ -8,13 +8,14 @@
 // at that moment (machine_2_thread_ceiling: two threads of pure arithmetic over one; below 2 when
 // another process holds a core) and the task's own (task_2_thread_ceiling: two threads stepping
 // independent states over one, no pool; speedup_share_of_task_ceiling: the speedup over the
-// ceiling measured moments apart). These ratios come from rounds of short slices of the four
-// configurations in turn (10 rounds a repetition; the vector env `--seconds` in all a
-// repetition on each pool) and are medians over the rounds. MuJoCo tasks also report the rate of
-// bare mj_step x frame skip on the same model (RawPhysicsStepsPerSecond) and ours / raw. The other
-// figures are medians over --repetitions measurements of --seconds each, the configurations in
-// turn within a repetition so that a change in the machine's load (it is shared) hits them alike.
-// Actions are uniform in the action bounds, drawn before the clock starts.
+// ceiling measured moments apart; speedup_even_split: the speedup with the vector env's balancing
+// off, near-equal parts; caller_slots: the slots balancing gave the caller). These come from
+// rounds of short slices of the five configurations in turn (10 rounds a repetition; the vector
+// env `--seconds` in all a repetition on each pool) and are medians over the rounds. MuJoCo tasks
+// also report the rate of bare mj_step x frame skip on the same model (RawPhysicsStepsPerSecond)
+// and ours / raw. The other figures are medians over --repetitions measurements of --seconds each,
+// the configurations in turn within a repetition so that a change in the machine's load (it is
+// shared) hits them alike. Actions are uniform in the action bounds, drawn before the clock starts.
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -89,11 +90,14 @@ double SingleStateRate(const Environment& env, double seconds) {
 // A VectorEnv of `num_envs` slots on a pool of its own, stepped for a given time on each call.
 class VectorStepper {
  public:
-  VectorStepper(const Environment& env, int num_envs, int threads)
+  VectorStepper(const Environment& env, int num_envs, int threads, bool balancing = true)
       : pool_(threads),
         vec_(env, num_envs, 1, &pool_),
         batch_(static_cast<std::size_t>(num_envs * env.spec().action_dim)),
-        actions_(ActionTable(env.spec(), kBatches * num_envs)) {}
+        actions_(ActionTable(env.spec(), kBatches * num_envs)) {
+    vec_.set_balancing(balancing);
+  }
+  const VectorEnv& vec() const { return vec_; }
 
   // Steps for `seconds`; returns env steps per second.
   double Run(double seconds) {
@@ -123,21 +127,27 @@ class VectorStepper {
 // their physical cores with other tenants: code that keeps a core's execution units busy (libm,
 // physics) loses more to a busy neighbour than ParallelCeiling's chain of dependent operations
 // does (from one second to the next, 1.3x to 2.0x for the pendulum's and the driver tasks' steps
-// while ParallelCeiling read 1.9x). So the four configurations run in turn, in kRounds rounds of
-// short slices, and each round gives a vector speedup and a ceiling measured moments apart.
+// while ParallelCeiling read 1.9x). So the configurations run in turn, in kRounds rounds of short
+// slices, and each round gives a vector speedup and a ceiling measured moments apart. The vector
+// env on 2 threads runs twice a round: with its balancing on (the default, see
+// VectorEnv::set_balancing) and off (near-equal parts), for speedup_even_split.
 constexpr int kRounds = 10;
 
 struct TwoThreadRound {
   double vector_1 = 0.0, vector_2 = 0.0;  // steps per second
   double speedup = 0.0;                   // vector_2 / vector_1
   double task_ceiling = 0.0;              // two independent states over one
+  double even_split = 0.0;                // the speedup of 2 threads with balancing off
+  int caller_slots = 0;                   // the caller's part after the round (balancing on)
 };
 
 std::vector<TwoThreadRound> TwoThreadRounds(const Environment& env, int num_envs, double seconds) {
   VectorStepper one(env, num_envs, 1);
   VectorStepper two(env, num_envs, 2);
+  VectorStepper even(env, num_envs, 2, false);
   one.Run(0.1 * seconds);  // warm-up: the pools' threads, the states' pages
   two.Run(0.1 * seconds);
+  even.Run(0.1 * seconds);
   const double slice = seconds / kRounds;
   const auto two_states = [&](double time) {
     double other = 0.0;
@@ -147,9 +157,22 @@ std::vector<TwoThreadRound> TwoThreadRounds(const Environment& env, int num_envs
     return mine + other;
   };
   std::vector<TwoThreadRound> rounds(kRounds);
-  for (TwoThreadRound& round : rounds) {
+  for (std::size_t r = 0; r < rounds.size(); ++r) {
+    TwoThreadRound& round = rounds[r];
     round.vector_1 = one.Run(slice);
-    round.vector_2 = two.Run(slice);
+    // Balancing on, then off, and the other way round in the next round: with a fixed order,
+    // the second of the two 2-thread slices came out about 2% faster on the MuJoCo tasks,
+    // whichever it was.
+    double even_rate = 0.0;
+    if (r % 2 == 0) {
+      round.vector_2 = two.Run(slice);
+      even_rate = even.Run(slice);
+    } else {
+      even_rate = even.Run(slice);
+      round.vector_2 = two.Run(slice);
+    }
+    round.even_split = even_rate / round.vector_1;
+    round.caller_slots = two.vec().part_begin(1);
     const double single = SingleStateRate(env, 0.5 * slice);
     round.task_ceiling = two_states(0.5 * slice) / single;
     round.speedup = round.vector_2 / round.vector_1;
@@ -193,8 +216,9 @@ double Median(std::vector<double> values) {
 
 struct Samples {
   std::vector<double> single, vector_1, vector_2, raw, ceiling;
-  // Every round's: the vector env's speedup, the task's ceiling, and the first over the second.
-  std::vector<double> speedups, task_ceilings, shares;
+  // Every round's: the vector env's speedup, the task's ceiling, the first over the second, the
+  // speedup with near-equal parts (balancing off) and the caller's slots with balancing on.
+  std::vector<double> speedups, task_ceilings, shares, even_split_speedups, caller_slots;
 };
 
 json Figures(const std::string& name, const std::vector<double>& samples) {
@@ -215,6 +239,8 @@ json BenchTask(const std::string& name, const Settings& settings) {
       s.speedups.push_back(round.speedup);
       s.task_ceilings.push_back(round.task_ceiling);
       s.shares.push_back(round.speedup / round.task_ceiling);
+      s.even_split_speedups.push_back(round.even_split);
+      s.caller_slots.push_back(round.caller_slots);
     }
     s.vector_1.push_back(vector_1);
     s.vector_2.push_back(vector_2);
@@ -231,6 +257,8 @@ json BenchTask(const std::string& name, const Settings& settings) {
   row.update(Figures("speedup_2_threads_over_1", s.speedups));
   row.update(Figures("task_2_thread_ceiling", s.task_ceilings));
   row.update(Figures("speedup_share_of_task_ceiling", s.shares));
+  row.update(Figures("speedup_even_split", s.even_split_speedups));
+  row.update(Figures("caller_slots", s.caller_slots));
   row.update(Figures("machine_2_thread_ceiling", s.ceiling));
   if (mujoco && !s.raw.empty()) {
     row.update(Figures("raw_physics_steps_per_second", s.raw));

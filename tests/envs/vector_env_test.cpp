@@ -2,11 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
 #include <new>
+#include <thread>
 #include <vector>
 
 #include "core/error.h"
@@ -208,6 +211,103 @@ TEST(VectorEnvTest, SameTrajectoriesWhateverTheThreadCount) {
   EXPECT_EQ(HashOfRun(env, 5, 3), one);
   EXPECT_EQ(HashOfRun(env, 5, 1), one);
   EXPECT_NE(HashOfRun(env, 4, 1), one);  // the hash does see the trajectories
+}
+
+// The pendulum, with each Step busy for `caller` on the thread that made the environment and for
+// `other` on any other thread: a pool whose worker is slower than its caller.
+class UnevenThreadsPendulum : public Environment {
+ public:
+  UnevenThreadsPendulum(std::chrono::microseconds caller, std::chrono::microseconds other)
+      : pendulum_(true),
+        caller_(std::this_thread::get_id()),
+        caller_busy_(caller),
+        other_busy_(other) {}
+  const Spec& spec() const override { return pendulum_.spec(); }
+  std::unique_ptr<State> NewState() const override { return pendulum_.NewState(); }
+  void Reset(std::uint64_t seed, State* state, std::span<double> observation) const override {
+    pendulum_.Reset(seed, state, observation);
+  }
+  void Step(std::span<const double> action, State* state, Transition* transition) const override {
+    const auto busy = std::this_thread::get_id() == caller_ ? caller_busy_ : other_busy_;
+    const auto until = std::chrono::steady_clock::now() + busy;
+    while (std::chrono::steady_clock::now() < until) {
+    }
+    pendulum_.Step(action, state, transition);
+  }
+
+ private:
+  Pendulum pendulum_;
+  std::thread::id caller_;
+  std::chrono::microseconds caller_busy_, other_busy_;
+};
+
+TEST(VectorEnvTest, PartsCoverTheSlotsOneAThreadAtMost) {
+  const Pendulum env(false);
+  ThreadPool pool(4);
+  VectorEnv three(env, 3, 1, &pool);
+  EXPECT_EQ(three.num_parts(), 3);
+  for (int p = 0; p <= 3; ++p) EXPECT_EQ(three.part_begin(p), p);
+  VectorEnv ten(env, 10, 1, &pool);
+  EXPECT_EQ(ten.num_parts(), 4);
+  EXPECT_EQ(ten.part_begin(0), 0);
+  EXPECT_EQ(ten.part_begin(2), 5);
+  EXPECT_EQ(ten.part_begin(4), 10);
+  EXPECT_TRUE(ten.balancing());
+}
+
+// Steps a 40-slot vector env of UnevenThreadsPendulum (2 us a step on the caller, 8 us on the
+// worker) 300 times on 2 threads; returns the caller's slots over the last 100 steps, in order.
+std::vector<int> CallerSlotsOnUnevenThreads(bool balancing) {
+  const UnevenThreadsPendulum env(std::chrono::microseconds(2), std::chrono::microseconds(8));
+  ThreadPool pool(2);
+  VectorEnv vec(env, 40, 5, &pool);
+  vec.set_balancing(balancing);
+  std::vector<int> caller_slots;
+  for (int step = 0; step < 300; ++step) {
+    vec.Step(TestActions(40, step));
+    if (step >= 200) caller_slots.push_back(vec.part_begin(1));
+  }
+  std::sort(caller_slots.begin(), caller_slots.end());
+  return caller_slots;
+}
+
+TEST(VectorEnvTest, BalancingGivesASlowerWorkerFewerSlots) {
+  // Finishing together takes 32 slots on the caller and 8 on the worker (64 us); near-equal
+  // parts take 160 us. Medians of the last 100 steps, so that a preempted step does not decide.
+  const std::vector<int> balanced = CallerSlotsOnUnevenThreads(true);
+  EXPECT_GE(balanced[balanced.size() / 2], 28);
+  EXPECT_LE(balanced[balanced.size() / 2], 39);
+  const std::vector<int> even = CallerSlotsOnUnevenThreads(false);
+  EXPECT_EQ(even.front(), 20);
+  EXPECT_EQ(even.back(), 20);
+}
+
+TEST(VectorEnvTest, BalancedSplitsGiveTheSameTrajectories) {
+  const UnevenThreadsPendulum env(std::chrono::microseconds(0), std::chrono::microseconds(3));
+  const auto run = [&](int threads) {
+    ThreadPool pool(threads);
+    VectorEnv vec(env, 12, 99, &pool);
+    testing::TrajectoryHash hash;
+    Rng policy(99, "policy");
+    std::vector<double> actions(12);
+    bool moved = false;
+    for (int step = 0; step < 450; ++step) {  // two episodes and a half
+      for (double& a : actions) a = policy.Uniform(-2.0, 2.0);
+      vec.Step(actions);
+      moved = moved || vec.part_begin(1) != 12 / threads;
+      for (const Transition& t : vec.transitions()) hash.Add(t);
+      hash.Add(vec.observations());
+    }
+    for (const EpisodeStats& e : vec.finished_episodes()) {
+      hash.Add(static_cast<double>(e.slot));
+      hash.Add(e.episode_return);
+    }
+    EXPECT_TRUE(threads == 1 || moved) << "the split never moved on " << threads << " threads";
+    return hash.value();
+  };
+  const std::uint64_t one = run(1);
+  EXPECT_EQ(run(2), one);
+  EXPECT_EQ(run(3), one);
 }
 
 TEST(VectorEnvTest, BadActionsThrowBeforeAnySlotMoves) {
