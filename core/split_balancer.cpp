@@ -53,24 +53,20 @@ double SplitBalancer::Makespan(std::span<const int> bounds) const {
   return makespan;
 }
 
-bool SplitBalancer::Update(std::span<const double> starts, std::span<const double> ends,
-                           double returned) {
+bool SplitBalancer::Update(std::span<const double> starts, std::span<const double> ends) {
   const std::size_t n = cost_.size();
   RLSF_CHECK(starts.size() == n && ends.size() == n)
       << starts.size() << " starts and " << ends.size() << " ends for " << n << " parts";
   if (n == 1) return false;
 
   // This call's measurements, into the history; the model is the median of the history.
-  double last_end = 0.0;
-  for (std::size_t p = 0; p < n; ++p) last_end = std::max(last_end, ends[p]);
-  const double trip_back = std::max(0.0, returned - last_end);
   const std::size_t slot = num_samples_ % kHistory;
   ++num_samples_;
   const std::size_t history = std::min<std::size_t>(num_samples_, kHistory);
   for (std::size_t p = 0; p < n; ++p) {
     const double duration = std::max(0.0, ends[p] - starts[p]);
     cost_history_[p * kHistory + slot] = std::max(kMinCost, duration / size(static_cast<int>(p)));
-    offset_history_[p * kHistory + slot] = std::max(0.0, starts[p]) + (p == 0 ? 0.0 : trip_back);
+    offset_history_[p * kHistory + slot] = std::max(0.0, starts[p]);
     const auto part_history = [&](const std::vector<double>& all) {
       return std::span<const double>(all).subspan(p * kHistory, history);
     };

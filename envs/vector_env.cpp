@@ -143,13 +143,12 @@ void VectorEnv::Step(std::span<const double> actions) {
       clock.end = Clock::now();
     }
   });
-  const Clock::time_point returned = timed ? Clock::now() : Clock::time_point();
   total_steps_ += static_cast<std::uint64_t>(num_envs_);
   CollectFinished();
-  if (timed) Rebalance(call_start, returned);
+  if (timed) Rebalance(call_start);
 }
 
-void VectorEnv::Rebalance(Clock::time_point call_start, Clock::time_point returned) {
+void VectorEnv::Rebalance(Clock::time_point call_start) {
   const auto since_start = [call_start](Clock::time_point t) {
     return std::chrono::duration<double>(t - call_start).count();
   };
@@ -157,10 +156,10 @@ void VectorEnv::Rebalance(Clock::time_point call_start, Clock::time_point return
     sample_starts_[p] = since_start(part_clocks_[p].start);
     sample_ends_[p] = since_start(part_clocks_[p].end);
   }
-  const double call = since_start(returned);
+  const double call = since_start(Clock::now());
   untimed_left_ =
       call >= kTimingPeriod ? 0 : std::min(kMaxUntimed, static_cast<int>(kTimingPeriod / call));
-  if (split_.Update(sample_starts_, sample_ends_, call)) ApplySplit();
+  if (split_.Update(sample_starts_, sample_ends_)) ApplySplit();
 }
 
 void VectorEnv::StepPart(Part& part, std::span<const double> actions) {

@@ -79,7 +79,7 @@ class VectorEnv {
   int num_parts() const { return static_cast<int>(parts_.size()); }
   int part_begin(int p) const;  // p in [0, num_parts()]; part_begin(num_parts()) = num_envs
   // Balancing, on by default: a Step about once a millisecond (at most one in 64) times each
-  // thread's part and the hand-offs between the threads, and the split follows the timings
+  // thread's part and when each thread started it, and the split follows the timings
   // (core/split_balancer.h), so that a thread slowed down by another process, or a worker that
   // starts late, does not keep the others waiting at every step. Off: near-equal parts, fixed.
   // Neither changes the trajectories or the order of finished_episodes(). Switching it (either way)
@@ -128,7 +128,7 @@ class VectorEnv {
   void ResetSlot(int slot);
   void CollectFinished();
   // After a timed Step: feeds the timings to split_ and applies its boundaries to parts_.
-  void Rebalance(Clock::time_point call_start, Clock::time_point returned);
+  void Rebalance(Clock::time_point call_start);
   void ApplySplit();
 
   // Read by every thread each step.

@@ -9,11 +9,10 @@ namespace rlsf {
 namespace {
 
 // A machine on which part p's items cost cost[p] seconds each and part p starts start[p] after the
-// call does; the caller learns of the last end trip_back later.
+// call does.
 struct Machine {
   std::vector<double> cost;
   std::vector<double> start;
-  double trip_back = 0.0;
 };
 
 // One call at the balancer's current split: what the caller would measure. Returns Update's value.
@@ -24,8 +23,7 @@ bool Call(const Machine& m, SplitBalancer* split) {
     starts[p] = m.start[p];
     ends[p] = m.start[p] + m.cost[p] * split->size(static_cast<int>(p));
   }
-  const double returned = *std::max_element(ends.begin(), ends.end()) + m.trip_back;
-  return split->Update(starts, ends, returned);
+  return split->Update(starts, ends);
 }
 
 std::vector<int> Sizes(const SplitBalancer& split) {
@@ -52,48 +50,47 @@ TEST(SplitBalancerTest, StartsFromNearEqualParts) {
 
 TEST(SplitBalancerTest, EqualThreadsWithoutLatencyKeepTheEqualSplit) {
   SplitBalancer split(64, 2);
-  const Machine m{{0.08 * kUs, 0.08 * kUs}, {0.0, 0.0}, 0.0};
+  const Machine m{{0.08 * kUs, 0.08 * kUs}, {0.0, 0.0}};
   for (int call = 0; call < 20; ++call) EXPECT_FALSE(Call(m, &split)) << "call " << call;
   EXPECT_EQ(Sizes(split), (std::vector<int>{32, 32}));
 }
 
 TEST(SplitBalancerTest, ASlowerThreadGetsFewerItems) {
   SplitBalancer split(60, 2);
-  const Machine m{{0.1 * kUs, 0.2 * kUs}, {0.0, 0.0}, 0.0};
+  const Machine m{{0.1 * kUs, 0.2 * kUs}, {0.0, 0.0}};
   EXPECT_TRUE(Call(m, &split));
   Settle(m, &split);
   EXPECT_EQ(Sizes(split), (std::vector<int>{40, 20}));  // both finish at 4 us
 }
 
-TEST(SplitBalancerTest, AWorkersLateStartAndReturnGoToTheCaller) {
+TEST(SplitBalancerTest, AWorkersLateStartGoesToTheCaller) {
   SplitBalancer split(64, 2);
-  // Equal speeds; the worker starts 0.3 us late and its end reaches the caller 0.3 us late: the
-  // caller takes 0.6 us = 6 items more than the worker.
-  const Machine m{{0.1 * kUs, 0.1 * kUs}, {0.0, 0.3 * kUs}, 0.3 * kUs};
+  // Equal speeds; the worker starts 0.6 us late: the caller takes 6 items more than the worker.
+  const Machine m{{0.1 * kUs, 0.1 * kUs}, {0.0, 0.6 * kUs}};
   Settle(m, &split);
   EXPECT_EQ(Sizes(split), (std::vector<int>{35, 29}));
 }
 
 TEST(SplitBalancerTest, SharesFollowTheSpeedsOfThreeThreads) {
   SplitBalancer split(50, 3);
-  const Machine m{{1 * kUs, 1 * kUs, 2 * kUs}, {0.0, 0.0, 0.0}, 0.0};
+  const Machine m{{1 * kUs, 1 * kUs, 2 * kUs}, {0.0, 0.0, 0.0}};
   Settle(m, &split);
   EXPECT_EQ(Sizes(split), (std::vector<int>{20, 20, 10}));
 }
 
 TEST(SplitBalancerTest, AVerySlowThreadKeepsOneItem) {
   SplitBalancer split(64, 3);
-  const Machine m{{1 * kUs, 1000 * kUs, 1 * kUs}, {0.0, 0.0, 0.0}, 0.0};
+  const Machine m{{1 * kUs, 1000 * kUs, 1 * kUs}, {0.0, 0.0, 0.0}};
   Settle(m, &split);
   EXPECT_EQ(Sizes(split), (std::vector<int>{32, 1, 31}));
 }
 
 TEST(SplitBalancerTest, OneSlowCallDoesNotMoveTheSplit) {
   SplitBalancer split(64, 2);
-  const Machine even{{0.1 * kUs, 0.1 * kUs}, {0.0, 0.0}, 0.0};
+  const Machine even{{0.1 * kUs, 0.1 * kUs}, {0.0, 0.0}};
   Settle(even, &split);
   // A worker preempted in one call: ten times slower, once.
-  const Machine preempted{{0.1 * kUs, 1.0 * kUs}, {0.0, 0.0}, 0.0};
+  const Machine preempted{{0.1 * kUs, 1.0 * kUs}, {0.0, 0.0}};
   EXPECT_FALSE(Call(preempted, &split));
   EXPECT_FALSE(Call(even, &split));
   EXPECT_EQ(Sizes(split), (std::vector<int>{32, 32}));
@@ -106,35 +103,38 @@ TEST(SplitBalancerTest, OneSlowCallDoesNotMoveTheSplit) {
 TEST(SplitBalancerTest, MovesOnlyForAGainOfTwoPercent) {
   // 1.5% slower worker: 101 / 99 would shorten the call by 0.5%, not worth moving items.
   SplitBalancer split(200, 2);
-  Settle(Machine{{1 * kUs, 1.015 * kUs}, {0.0, 0.0}, 0.0}, &split);
+  Settle(Machine{{1 * kUs, 1.015 * kUs}, {0.0, 0.0}}, &split);
   EXPECT_EQ(Sizes(split), (std::vector<int>{100, 100}));
   // 10% slower: 105 / 95 shortens it by 4.5%.
-  Settle(Machine{{1 * kUs, 1.1 * kUs}, {0.0, 0.0}, 0.0}, &split);
+  Settle(Machine{{1 * kUs, 1.1 * kUs}, {0.0, 0.0}}, &split);
   EXPECT_EQ(Sizes(split), (std::vector<int>{105, 95}));
 }
 
 TEST(SplitBalancerTest, ResetForgetsTheTimings) {
   SplitBalancer split(60, 2);
-  Settle(Machine{{0.1 * kUs, 0.2 * kUs}, {0.0, 0.0}, 0.0}, &split);
+  Settle(Machine{{0.1 * kUs, 0.2 * kUs}, {0.0, 0.0}}, &split);
   ASSERT_EQ(split.size(0), 40);
   split.Reset();
   EXPECT_EQ(Sizes(split), (std::vector<int>{30, 30}));
   // The old timings are gone: one call on equal threads keeps the equal split.
-  EXPECT_FALSE(Call(Machine{{0.1 * kUs, 0.1 * kUs}, {0.0, 0.0}, 0.0}, &split));
+  EXPECT_FALSE(Call(Machine{{0.1 * kUs, 0.1 * kUs}, {0.0, 0.0}}, &split));
 }
 
 TEST(SplitBalancerTest, OutOfOrderClockReadsCountAsZero) {
   SplitBalancer split(8, 2);
-  const std::vector<double> starts = {0.0, 2 * kUs}, ends = {1 * kUs, 1 * kUs};  // end < start
-  split.Update(starts, ends, 0.5 * kUs);  // returned before the ends
+  // The worker "ended before it started" (a zero-cost part that starts late) and the caller
+  // "started before the call": the split stays a split of 8 items, each part one at least.
+  const std::vector<double> starts = {-1 * kUs, 2 * kUs}, ends = {1 * kUs, 1 * kUs};
+  split.Update(starts, ends);
   EXPECT_EQ(split.size(0) + split.size(1), 8);
   EXPECT_GE(split.size(1), 1);
+  EXPECT_GE(split.size(0), 1);
 }
 
 TEST(SplitBalancerTest, OnePartNeverMoves) {
   SplitBalancer split(5, 1);
   const std::vector<double> starts = {0.0}, ends = {1 * kUs};
-  EXPECT_FALSE(split.Update(starts, ends, 2 * kUs));
+  EXPECT_FALSE(split.Update(starts, ends));
   EXPECT_EQ(split.size(0), 5);
 }
 
