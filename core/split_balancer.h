@@ -51,7 +51,7 @@ class SplitBalancer {
   void Reset();
 
   static constexpr std::size_t kHistory = 5;  // calls whose median timings make the model
-  static constexpr double kMinGain = 0.02;    // the share of a call a move must save
+  static constexpr double kMinGain = 0.05;    // the share of a call a move must save
 
  private:
   // The model's duration of a call split at `bounds`.

@@ -100,14 +100,14 @@ TEST(SplitBalancerTest, OneSlowCallDoesNotMoveTheSplit) {
   EXPECT_GT(split.size(0), 50);
 }
 
-TEST(SplitBalancerTest, MovesOnlyForAGainOfTwoPercent) {
-  // 1.5% slower worker: 101 / 99 would shorten the call by 0.5%, not worth moving items.
+TEST(SplitBalancerTest, MovesOnlyForAGainOfFivePercent) {
+  // An 8% slower worker: 104 / 96 would shorten the call by 3.7%, not worth moving items.
   SplitBalancer split(200, 2);
-  Settle(Machine{{1 * kUs, 1.015 * kUs}, {0.0, 0.0}}, &split);
+  Settle(Machine{{1 * kUs, 1.08 * kUs}, {0.0, 0.0}}, &split);
   EXPECT_EQ(Sizes(split), (std::vector<int>{100, 100}));
-  // 10% slower: 105 / 95 shortens it by 4.5%.
-  Settle(Machine{{1 * kUs, 1.1 * kUs}, {0.0, 0.0}}, &split);
-  EXPECT_EQ(Sizes(split), (std::vector<int>{105, 95}));
+  // 20% slower: 109 / 91 shortens it by 9%.
+  Settle(Machine{{1 * kUs, 1.2 * kUs}, {0.0, 0.0}}, &split);
+  EXPECT_EQ(Sizes(split), (std::vector<int>{109, 91}));
 }
 
 TEST(SplitBalancerTest, ResetForgetsTheTimings) {
