@@ -26,6 +26,7 @@ SplitBalancer::SplitBalancer(int items, int parts) : items_(items) {
   const auto n = static_cast<std::size_t>(parts);
   bounds_.resize(n + 1);
   target_bounds_.resize(n + 1);
+  last_target_bounds_.resize(n + 1);
   cost_.resize(n);
   offset_.resize(n);
   cost_history_.resize(n * kHistory);
@@ -43,6 +44,7 @@ void SplitBalancer::Reset() {
         static_cast<int>(static_cast<long long>(items_) * p / p_count);
   }
   num_samples_ = 0;
+  std::fill(last_target_bounds_.begin(), last_target_bounds_.end(), -1);
 }
 
 double SplitBalancer::Makespan(std::span<const int> bounds) const {
@@ -109,8 +111,11 @@ bool SplitBalancer::Update(std::span<const double> starts, std::span<const doubl
   }
   target_bounds_[n] = items_;
 
-  // Moving items moves their data from one core's cache to another's: only for a real gain.
-  if (Makespan(target_bounds_) >= (1.0 - kMinGain) * Makespan(bounds_)) return false;
+  // Moving items moves their data from one core's cache to another's: only for a real gain, and
+  // only to a split that two calls in a row asked for.
+  const bool confirmed = target_bounds_ == last_target_bounds_;
+  std::copy(target_bounds_.begin(), target_bounds_.end(), last_target_bounds_.begin());
+  if (!confirmed || Makespan(target_bounds_) >= (1.0 - kMinGain) * Makespan(bounds_)) return false;
   std::copy(target_bounds_.begin(), target_bounds_.end(), bounds_.begin());
   return true;
 }

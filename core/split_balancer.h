@@ -19,9 +19,10 @@
 // it reads a line another core wrote either way, so it does not enter the split.) c_p and o_p are
 // the medians of the last kHistory calls' measurements, so that one call slowed down by an
 // interrupt or a preemption does not move the split. The split moves to the new sizes (rounded;
-// at least one item a part, so that every part's speed stays measured) only when they shorten
-// the model's call, max_p o_p + n_p c_p, by kMinGain or more: moving items moves their data from
-// one core's cache to another's, and the timings' noise should not move them back and forth.
+// at least one item a part, so that every part's speed stays measured) only when two calls in a
+// row ask for the same sizes and they shorten the model's call, max_p o_p + n_p c_p, by kMinGain
+// or more: moving items moves their data from one core's cache to another's, and the timings'
+// noise should not move them back and forth.
 // Nothing here reads a clock: the caller measures.
 
 #include <cstddef>
@@ -58,17 +59,18 @@ class SplitBalancer {
   double Makespan(std::span<const int> bounds) const;
 
   int items_ = 0;
-  std::vector<int> bounds_;             // (parts + 1)
-  std::vector<int> target_bounds_;      // (parts + 1) scratch
-  std::vector<double> cost_;            // (parts) seconds per item
-  std::vector<double> offset_;          // (parts) seconds from the call's start to the part's
-                                        // start
-  std::vector<double> cost_history_;    // (parts x kHistory) the last calls' measurements,
-  std::vector<double> offset_history_;  // a ring indexed by num_samples_ % kHistory
-  std::size_t num_samples_ = 0;         // calls measured since the last Reset
-  std::vector<double> sizes_;           // (parts) scratch
-  std::vector<double> scratch_;         // (kHistory) scratch for the medians
-  std::vector<char> pinned_;            // (parts) scratch: the parts held at one item
+  std::vector<int> bounds_;              // (parts + 1)
+  std::vector<int> target_bounds_;       // (parts + 1) scratch
+  std::vector<int> last_target_bounds_;  // (parts + 1) the previous call's target
+  std::vector<double> cost_;             // (parts) seconds per item
+  std::vector<double> offset_;           // (parts) seconds from the call's start to the part's
+                                         // start
+  std::vector<double> cost_history_;     // (parts x kHistory) the last calls' measurements,
+  std::vector<double> offset_history_;   // a ring indexed by num_samples_ % kHistory
+  std::size_t num_samples_ = 0;          // calls measured since the last Reset
+  std::vector<double> sizes_;            // (parts) scratch
+  std::vector<double> scratch_;          // (kHistory) scratch for the medians
+  std::vector<char> pinned_;             // (parts) scratch: the parts held at one item
 };
 
 }  // namespace rlsf

@@ -32,8 +32,10 @@ int NumParts(int num_envs, const ThreadPool* pool) {
 
 // A timed Step costs four clock reads on the caller and two on each worker (about 30 ns each) and
 // a look at each worker's clock line, which comes from another core (0.1 us, 2 us when the cores'
-// exchanges are slow). So a Step is timed about once a millisecond (kTimingPeriod), and at most
-// one in kMaxUntimed + 1 (the pendulum's Steps of 64 slots take 3 us).
+// exchanges are slow). So a Step is timed about every kTimingPeriod, and at most one in
+// kMaxUntimed + 1 (the pendulum's Steps of 64 slots take 3 us): 1% of the time at most. Longer
+// periods (4 ms) and histories (7 timings) made the split lag the machine's changes by tens of
+// milliseconds and cost the MuJoCo tasks 1%-5% in a benchmark's quiet phases.
 constexpr double kTimingPeriod = 1e-3;  // seconds
 constexpr int kMaxUntimed = 63;
 

@@ -78,7 +78,7 @@ class VectorEnv {
   // min(num_envs, the pool's threads) parts, each of at least one slot.
   int num_parts() const { return static_cast<int>(parts_.size()); }
   int part_begin(int p) const;  // p in [0, num_parts()]; part_begin(num_parts()) = num_envs
-  // Balancing, on by default: a Step about once a millisecond (at most one in 64) times each
+  // Balancing, on by default: a Step every millisecond or so (at most one in 64) times each
   // thread's part and when each thread started it, and the split follows the timings
   // (core/split_balancer.h), so that a thread slowed down by another process, or a worker that
   // starts late, does not keep the others waiting at every step. Off: near-equal parts, fixed.

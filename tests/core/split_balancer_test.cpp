@@ -58,6 +58,7 @@ TEST(SplitBalancerTest, EqualThreadsWithoutLatencyKeepTheEqualSplit) {
 TEST(SplitBalancerTest, ASlowerThreadGetsFewerItems) {
   SplitBalancer split(60, 2);
   const Machine m{{0.1 * kUs, 0.2 * kUs}, {0.0, 0.0}};
+  EXPECT_FALSE(Call(m, &split));  // a new split is taken when two calls in a row ask for it
   EXPECT_TRUE(Call(m, &split));
   Settle(m, &split);
   EXPECT_EQ(Sizes(split), (std::vector<int>{40, 20}));  // both finish at 4 us
@@ -94,8 +95,11 @@ TEST(SplitBalancerTest, OneSlowCallDoesNotMoveTheSplit) {
   EXPECT_FALSE(Call(preempted, &split));
   EXPECT_FALSE(Call(even, &split));
   EXPECT_EQ(Sizes(split), (std::vector<int>{32, 32}));
-  // Slower for good: the median follows once three of the five calls it keeps were slow.
-  EXPECT_FALSE(Call(preempted, &split));
+  // Slower for good: the median follows once most of the calls it keeps were slow, and the split
+  // one call later, when a second call asks for the same split.
+  for (std::size_t call = 0; call < SplitBalancer::kHistory / 2; ++call) {
+    EXPECT_FALSE(Call(preempted, &split)) << "slow call " << call;
+  }
   EXPECT_TRUE(Call(preempted, &split));
   EXPECT_GT(split.size(0), 50);
 }

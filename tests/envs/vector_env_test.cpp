@@ -291,7 +291,7 @@ TEST(VectorEnvTest, BalancedSplitsGiveTheSameTrajectories) {
     Rng policy(99, "policy");
     std::vector<double> actions(12);
     bool moved = false;
-    for (int step = 0; step < 450; ++step) {  // two episodes and a half
+    for (int step = 0; step < 900; ++step) {  // four episodes and a half
       for (double& a : actions) a = policy.Uniform(-2.0, 2.0);
       vec.Step(actions);
       moved = moved || vec.part_begin(1) != 12 / threads;
