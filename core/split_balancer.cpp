@@ -113,9 +113,12 @@ bool SplitBalancer::Update(std::span<const double> starts, std::span<const doubl
 
   // Moving items moves their data from one core's cache to another's: only for a real gain, and
   // only to a split that two calls in a row asked for.
+  // Every kFreeMoveEvery calls, any gain will do: a split left behind by a disturbance that has
+  // passed (the way back gaining less than kMinGain) returns to the model's choice.
   const bool confirmed = target_bounds_ == last_target_bounds_;
   std::copy(target_bounds_.begin(), target_bounds_.end(), last_target_bounds_.begin());
-  if (!confirmed || Makespan(target_bounds_) >= (1.0 - kMinGain) * Makespan(bounds_)) return false;
+  const double min_gain = num_samples_ % kFreeMoveEvery == 0 ? 0.0 : kMinGain;
+  if (!confirmed || Makespan(target_bounds_) >= (1.0 - min_gain) * Makespan(bounds_)) return false;
   std::copy(target_bounds_.begin(), target_bounds_.end(), bounds_.begin());
   return true;
 }

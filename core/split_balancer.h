@@ -22,7 +22,8 @@
 // at least one item a part, so that every part's speed stays measured) only when two calls in a
 // row ask for the same sizes and they shorten the model's call, max_p o_p + n_p c_p, by kMinGain
 // or more: moving items moves their data from one core's cache to another's, and the timings'
-// noise should not move them back and forth.
+// noise should not move them back and forth. Every kFreeMoveEvery-th call any gain will do, so
+// that a split left behind by a disturbance that has passed returns to the model's choice.
 // Nothing here reads a clock: the caller measures.
 
 #include <cstddef>
@@ -51,8 +52,9 @@ class SplitBalancer {
   // Back to near-equal parts, forgetting the timings.
   void Reset();
 
-  static constexpr std::size_t kHistory = 5;  // calls whose median timings make the model
-  static constexpr double kMinGain = 0.05;    // the share of a call a move must save
+  static constexpr std::size_t kHistory = 5;         // calls whose median timings make the model
+  static constexpr double kMinGain = 0.10;           // the share of a call a move must save
+  static constexpr std::size_t kFreeMoveEvery = 64;  // calls: then any gain will do
 
  private:
   // The model's duration of a call split at `bounds`.

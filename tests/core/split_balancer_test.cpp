@@ -66,10 +66,10 @@ TEST(SplitBalancerTest, ASlowerThreadGetsFewerItems) {
 
 TEST(SplitBalancerTest, AWorkersLateStartGoesToTheCaller) {
   SplitBalancer split(64, 2);
-  // Equal speeds; the worker starts 0.6 us late: the caller takes 6 items more than the worker.
-  const Machine m{{0.1 * kUs, 0.1 * kUs}, {0.0, 0.6 * kUs}};
+  // Equal speeds; the worker starts 1 us late: the caller takes 10 items more than the worker.
+  const Machine m{{0.1 * kUs, 0.1 * kUs}, {0.0, 1.0 * kUs}};
   Settle(m, &split);
-  EXPECT_EQ(Sizes(split), (std::vector<int>{35, 29}));
+  EXPECT_EQ(Sizes(split), (std::vector<int>{37, 27}));
 }
 
 TEST(SplitBalancerTest, SharesFollowTheSpeedsOfThreeThreads) {
@@ -104,14 +104,20 @@ TEST(SplitBalancerTest, OneSlowCallDoesNotMoveTheSplit) {
   EXPECT_GT(split.size(0), 50);
 }
 
-TEST(SplitBalancerTest, MovesOnlyForAGainOfFivePercent) {
-  // An 8% slower worker: 104 / 96 would shorten the call by 3.7%, not worth moving items.
+TEST(SplitBalancerTest, MovesForAGainOfTenPercentOrEvery64thCall) {
   SplitBalancer split(200, 2);
-  Settle(Machine{{1 * kUs, 1.08 * kUs}, {0.0, 0.0}}, &split);
+  // A 15% slower worker: 107 / 93 would shorten the call by 7%, not worth moving items at once.
+  const Machine slower{{1 * kUs, 1.15 * kUs}, {0.0, 0.0}};
+  for (std::size_t call = 1; call < SplitBalancer::kFreeMoveEvery; ++call) {
+    ASSERT_FALSE(Call(slower, &split)) << "call " << call;
+  }
   EXPECT_EQ(Sizes(split), (std::vector<int>{100, 100}));
-  // 20% slower: 109 / 91 shortens it by 9%.
-  Settle(Machine{{1 * kUs, 1.2 * kUs}, {0.0, 0.0}}, &split);
-  EXPECT_EQ(Sizes(split), (std::vector<int>{109, 91}));
+  // The 64th call takes any gain.
+  EXPECT_TRUE(Call(slower, &split));
+  EXPECT_EQ(Sizes(split), (std::vector<int>{107, 93}));
+  // 50% slower: 120 / 80 shortens the call by 14%, at once (once two calls agree).
+  Settle(Machine{{1 * kUs, 1.5 * kUs}, {0.0, 0.0}}, &split);
+  EXPECT_EQ(Sizes(split), (std::vector<int>{120, 80}));
 }
 
 TEST(SplitBalancerTest, ResetForgetsTheTimings) {
