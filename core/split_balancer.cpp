@@ -111,10 +111,10 @@ bool SplitBalancer::Update(std::span<const double> starts, std::span<const doubl
   }
   target_bounds_[n] = items_;
 
-  // Moving items moves their data from one core's cache to another's: only for a real gain, and
-  // only to a split that two calls in a row asked for.
-  // Every kFreeMoveEvery calls, any gain will do: a split left behind by a disturbance that has
-  // passed (the way back gaining less than kMinGain) returns to the model's choice.
+  // Moving items moves their data from one core's cache to another's: only to a split that two
+  // calls in a row asked for, and for a gain of kMinGain; every kFreeMoveEvery calls any gain, so
+  // that a split left behind by a disturbance that has passed (the way back gaining less than
+  // kMinGain) returns to the model's choice.
   const bool confirmed = target_bounds_ == last_target_bounds_;
   std::copy(target_bounds_.begin(), target_bounds_.end(), last_target_bounds_.begin());
   const double min_gain = num_samples_ % kFreeMoveEvery == 0 ? 0.0 : kMinGain;

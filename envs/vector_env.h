@@ -108,7 +108,7 @@ class VectorEnv {
   // thread's cache line costs on a machine whose cores are far apart; the parts' sizes follow
   // the threads' measured speeds instead (set_balancing).
   struct alignas(64) Part {
-    int begin = 0;
+    int begin = 0;  // split_'s boundaries of this part, copied by ApplySplit onto the part's line
     int end = 0;
     int num_finished = 0;
     std::vector<int> finished;  // (num_envs) reserved; the first num_finished are this step's
