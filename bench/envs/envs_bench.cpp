@@ -8,10 +8,12 @@
 // at that moment (machine_2_thread_ceiling: two threads of pure arithmetic over one; below 2 when
 // another process holds a core) and the task's own (task_2_thread_ceiling: two threads stepping
 // independent states over one, no pool; speedup_share_of_task_ceiling: the speedup over the
-// ceiling measured moments apart; speedup_even_split: the speedup with the vector env's balancing
-// off, near-equal parts; caller_slots: the slots balancing gave the caller). These come from
-// rounds of short slices of the five configurations in turn (10 rounds a repetition; the vector
-// env `--seconds` in all a repetition on each pool) and are medians over the rounds. MuJoCo tasks
+// ceiling measured moments apart; vector_2_thread_ceiling: two threads each stepping a vector env
+// of half the slots on a pool of its own, nothing shared and no step in common, over the vector
+// env on one thread; speedup_even_split: the speedup with the vector env's balancing off,
+// near-equal parts; caller_slots: the slots balancing gave the caller). These come from rounds
+// of short slices of the six configurations in turn (10 rounds a repetition; the vector env
+// `--seconds` in all a repetition on each pool) and are medians over the rounds. MuJoCo tasks
 // also report the rate of bare mj_step x frame skip on the same model (RawPhysicsStepsPerSecond)
 // and ours / raw. The other figures are medians over --repetitions measurements of --seconds each,
 // the configurations in turn within a repetition so that a change in the machine's load (it is
@@ -137,6 +139,7 @@ struct TwoThreadRound {
   double vector_1 = 0.0, vector_2 = 0.0;  // steps per second
   double speedup = 0.0;                   // vector_2 / vector_1
   double task_ceiling = 0.0;              // two independent states over one
+  double vector_ceiling = 0.0;            // two independent half-size vector envs over vector_1
   double even_split = 0.0;                // the speedup of 2 threads with balancing off
   int caller_slots = 0;                   // the caller's part after the round (balancing on)
 };
@@ -145,9 +148,14 @@ std::vector<TwoThreadRound> TwoThreadRounds(const Environment& env, int num_envs
   VectorStepper one(env, num_envs, 1);
   VectorStepper two(env, num_envs, 2);
   VectorStepper even(env, num_envs, 2, false);
+  // The same slots as two vector envs of their own, one a thread, each on a 1-thread pool.
+  VectorStepper half_a(env, num_envs / 2, 1);
+  VectorStepper half_b(env, num_envs - num_envs / 2, 1);
   one.Run(0.1 * seconds);  // warm-up: the pools' threads, the states' pages
   two.Run(0.1 * seconds);
   even.Run(0.1 * seconds);
+  half_a.Run(0.1 * seconds);
+  half_b.Run(0.1 * seconds);
   const double slice = seconds / kRounds;
   const auto two_states = [&](double time) {
     double other = 0.0;
@@ -175,6 +183,11 @@ std::vector<TwoThreadRound> TwoThreadRounds(const Environment& env, int num_envs
     round.caller_slots = two.vec().part_begin(1);
     const double single = SingleStateRate(env, 0.5 * slice);
     round.task_ceiling = two_states(0.5 * slice) / single;
+    double other = 0.0;
+    std::thread thread([&] { other = half_b.Run(0.5 * slice); });
+    const double mine = half_a.Run(0.5 * slice);
+    thread.join();
+    round.vector_ceiling = (mine + other) / round.vector_1;
     round.speedup = round.vector_2 / round.vector_1;
   }
   return rounds;
@@ -217,8 +230,10 @@ double Median(std::vector<double> values) {
 struct Samples {
   std::vector<double> single, vector_1, vector_2, raw, ceiling;
   // Every round's: the vector env's speedup, the task's ceiling, the first over the second, the
-  // speedup with near-equal parts (balancing off) and the caller's slots with balancing on.
-  std::vector<double> speedups, task_ceilings, shares, even_split_speedups, caller_slots;
+  // two half-size vector envs' ceiling, the speedup with near-equal parts (balancing off) and the
+  // caller's slots with balancing on.
+  std::vector<double> speedups, task_ceilings, shares, vector_ceilings, even_split_speedups,
+      caller_slots;
 };
 
 json Figures(const std::string& name, const std::vector<double>& samples) {
@@ -240,6 +255,7 @@ json BenchTask(const std::string& name, const Settings& settings) {
       s.task_ceilings.push_back(round.task_ceiling);
       s.shares.push_back(round.speedup / round.task_ceiling);
       s.even_split_speedups.push_back(round.even_split);
+      s.vector_ceilings.push_back(round.vector_ceiling);
       s.caller_slots.push_back(round.caller_slots);
     }
     s.vector_1.push_back(vector_1);
@@ -257,6 +273,7 @@ json BenchTask(const std::string& name, const Settings& settings) {
   row.update(Figures("speedup_2_threads_over_1", s.speedups));
   row.update(Figures("task_2_thread_ceiling", s.task_ceilings));
   row.update(Figures("speedup_share_of_task_ceiling", s.shares));
+  row.update(Figures("vector_2_thread_ceiling", s.vector_ceilings));
   row.update(Figures("speedup_even_split", s.even_split_speedups));
   row.update(Figures("caller_slots", s.caller_slots));
   row.update(Figures("machine_2_thread_ceiling", s.ceiling));
@@ -278,6 +295,10 @@ std::vector<std::string> SelectedTasks(const std::string& list) {
 int Run(const Settings& settings) {
   if (settings.seconds <= 0.0) {
     throw InputError("--seconds", std::to_string(settings.seconds), "a positive duration");
+  }
+  if (settings.num_envs < 2) {
+    throw InputError("--num-envs", std::to_string(settings.num_envs),
+                     "at least 2 (the slots are split between two threads)");
   }
   if (settings.repetitions < 1) {
     throw InputError("--repetitions", std::to_string(settings.repetitions), "at least 1");
