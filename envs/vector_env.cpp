@@ -135,14 +135,9 @@ void VectorEnv::Step(std::span<const double> actions) {
   const Clock::time_point call_start = timed ? Clock::now() : Clock::time_point();
   pool_->ParallelFor(parts_.size(), [this, actions, timed](std::size_t begin, std::size_t end) {
     for (std::size_t p = begin; p < end; ++p) {
-      if (!timed) {
-        StepPart(parts_[p], actions);
-        continue;
-      }
-      PartClock& clock = part_clocks_[p];
-      clock.start = Clock::now();
+      if (timed) part_clocks_[p].start = Clock::now();
       StepPart(parts_[p], actions);
-      clock.end = Clock::now();
+      if (timed) part_clocks_[p].end = Clock::now();
     }
   });
   total_steps_ += static_cast<std::uint64_t>(num_envs_);

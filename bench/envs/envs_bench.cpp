@@ -144,6 +144,16 @@ struct TwoThreadRound {
   int caller_slots = 0;                   // the caller's part after the round (balancing on)
 };
 
+// Runs a() here and b() on a thread of its own at the same time; returns the sum of their rates.
+template <typename A, typename B>
+double SumOnTwoThreads(A a, B b) {
+  double other = 0.0;
+  std::thread thread([&] { other = b(); });
+  const double mine = a();
+  thread.join();
+  return mine + other;
+}
+
 std::vector<TwoThreadRound> TwoThreadRounds(const Environment& env, int num_envs, double seconds) {
   VectorStepper one(env, num_envs, 1);
   VectorStepper two(env, num_envs, 2);
@@ -157,13 +167,6 @@ std::vector<TwoThreadRound> TwoThreadRounds(const Environment& env, int num_envs
   half_a.Run(0.1 * seconds);
   half_b.Run(0.1 * seconds);
   const double slice = seconds / kRounds;
-  const auto two_states = [&](double time) {
-    double other = 0.0;
-    std::thread thread([&] { other = SingleStateRate(env, time); });
-    const double mine = SingleStateRate(env, time);
-    thread.join();
-    return mine + other;
-  };
   std::vector<TwoThreadRound> rounds(kRounds);
   for (std::size_t r = 0; r < rounds.size(); ++r) {
     TwoThreadRound& round = rounds[r];
@@ -182,12 +185,11 @@ std::vector<TwoThreadRound> TwoThreadRounds(const Environment& env, int num_envs
     round.even_split = even_rate / round.vector_1;
     round.caller_slots = two.vec().part_begin(1);
     const double single = SingleStateRate(env, 0.5 * slice);
-    round.task_ceiling = two_states(0.5 * slice) / single;
-    double other = 0.0;
-    std::thread thread([&] { other = half_b.Run(0.5 * slice); });
-    const double mine = half_a.Run(0.5 * slice);
-    thread.join();
-    round.vector_ceiling = (mine + other) / round.vector_1;
+    const auto one_state = [&] { return SingleStateRate(env, 0.5 * slice); };
+    round.task_ceiling = SumOnTwoThreads(one_state, one_state) / single;
+    round.vector_ceiling = SumOnTwoThreads([&] { return half_a.Run(0.5 * slice); },
+                                           [&] { return half_b.Run(0.5 * slice); }) /
+                           round.vector_1;
     round.speedup = round.vector_2 / round.vector_1;
   }
   return rounds;
