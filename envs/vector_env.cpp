@@ -18,6 +18,8 @@ std::uint64_t EpisodeSeed(std::uint64_t run_seed, int slot, std::uint64_t episod
 
 namespace {
 
+constexpr std::size_t kPageBytes = 4096;
+
 int CheckedNumEnvs(int num_envs) {
   if (num_envs < 1) {
     throw InputError("num_envs", std::to_string(num_envs), "a positive number of environments");
@@ -50,14 +52,25 @@ VectorEnv::VectorEnv(const Environment& env, int num_envs, std::uint64_t run_see
       split_(num_envs_, NumParts(num_envs_, pool)) {
   RLSF_CHECK(obs_dim_ > 0 && action_dim_ > 0) << env.spec().name << ": empty observation or action";
   const auto n = static_cast<std::size_t>(num_envs_);
-  states_.reserve(n);
+  // The arrays that the threads write a part each (and the slots' own heap blocks, which malloc
+  // serves one after the other from its arena) each end before a guard block of a page: the
+  // hardware prefetchers stay within a 4 KiB page, so a thread that steps its part away from the
+  // other part (see Part) does not fetch the other part's lines at the start of the next array.
+  // Each array on whole pages of its own (mmap) did 2%-3% worse than these guards on the pendulum
+  // and the driver tasks (probably the rows of the page-aligned arrays sharing cache sets).
+  const auto guard = [] { return std::make_unique_for_overwrite<std::byte[]>(kPageBytes); };
+  states_.reserve(n);  // read only while stepping
   transitions_.reserve(n);
+  guards_[0] = guard();
   for (std::size_t i = 0; i < n; ++i) {
     states_.push_back(env_.NewState());
     transitions_.emplace_back(env.spec().obs_dim);
   }
+  guards_[1] = guard();
   observations_.assign(n * obs_dim_, 0.0);
+  guards_[2] = guard();
   slots_.resize(n);
+  guards_[3] = guard();
   // Step's ParallelFor over [0, num_parts) gives each thread one part (part p on thread p); the
   // parts start near-equal, and a part may grow to all but one slot of each other part.
   const auto num_parts = static_cast<std::size_t>(split_.parts());
@@ -126,6 +139,7 @@ void VectorEnv::ApplySplit() {
   for (std::size_t p = 0; p < parts_.size(); ++p) {
     parts_[p].begin = split_.begin(static_cast<int>(p));
     parts_[p].end = split_.begin(static_cast<int>(p) + 1);
+    parts_[p].descending = p % 2 == 0 && p + 1 < parts_.size();
   }
 }
 
@@ -163,7 +177,9 @@ void VectorEnv::StepPart(Part& part, std::span<const double> actions) {
   // Written only when it changes, so that on the steps without an ending the line stays shared
   // with the caller, who reads it after each Step.
   if (part.num_finished != 0) part.num_finished = 0;
-  for (int slot = part.begin; slot < part.end; ++slot) {
+  const int first = part.descending ? part.end - 1 : part.begin;
+  const int stride = part.descending ? -1 : 1;
+  for (int k = 0, slot = first; k < part.end - part.begin; ++k, slot += stride) {
     const auto i = static_cast<std::size_t>(slot);
     if (StepSlot(slot, actions.subspan(i * action_dim_, action_dim_))) {
       part.finished[static_cast<std::size_t>(part.num_finished++)] = slot;
@@ -201,7 +217,9 @@ void VectorEnv::CollectFinished() {
   // list's order does not depend on threads.
   for (const Part& part : parts_) {
     for (int k = 0; k < part.num_finished; ++k) {
-      finished_.push_back(slots_[static_cast<std::size_t>(part.finished[k])].finished);
+      const int slot =
+          part.finished[static_cast<std::size_t>(part.descending ? part.num_finished - 1 - k : k)];
+      finished_.push_back(slots_[static_cast<std::size_t>(slot)].finished);
     }
   }
 }

@@ -17,6 +17,7 @@
 // The Environment must outlive the VectorEnv. Stepping allocates nothing (see finished_episodes()).
 
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -100,16 +101,26 @@ class VectorEnv {
   };
 
   // A contiguous range of slots that one of the pool's threads steps (part p on thread p, see
-  // ThreadPool::ParallelFor), with the slots whose episode ended in the last Step, in slot order:
-  // written by that thread only, so that the caller reads one line a part and the stats of the
-  // episodes that ended, not every slot's line (half of them in the other core's cache), on the
-  // steps where some episode ended (most steps, for tasks with short episodes). One part a thread
-  // and no stealing between them: a vector step takes microseconds, about what a look at another
-  // thread's cache line costs on a machine whose cores are far apart; the parts' sizes follow
-  // the threads' measured speeds instead (set_balancing).
+  // ThreadPool::ParallelFor), with the slots whose episode ended in the last Step, in the order
+  // they were stepped: written by that thread only, so that the caller reads one line a part and
+  // the stats of the episodes that ended, not every slot's line (half of them in the other core's
+  // cache), on the steps where some episode ended (most steps, for tasks with short episodes).
+  // One part a thread and no stealing between them: a vector step takes microseconds, about what
+  // a look at another thread's cache line costs on a machine whose cores are far apart; the
+  // parts' sizes follow the threads' measured speeds instead (set_balancing).
+  //
+  // The two parts of a pair step away from their common boundary: part 2k from its last slot
+  // down, part 2k + 1 from its first slot up. The hardware prefetchers run ahead of a thread that
+  // walks through the slots' arrays, and into the other part they fetch lines that the other
+  // thread writes at every step, each of which has to be taken back at that thread's next write.
+  // With every part stepped upwards, in the machine's phases of slow exchanges between cores, the
+  // worker's first 15 of the pendulum's 64 slots took twice as long as its others; stepped this
+  // way, with the guards between the arrays (see the constructor), the 2-thread speedup went from
+  // 1.0x-1.3x to 1.3x-1.6x in such phases (paired slices) and gained 3%-6% in quiet ones.
   struct alignas(64) Part {
     int begin = 0;  // split_'s boundaries of this part, copied by ApplySplit onto the part's line
     int end = 0;
+    bool descending = false;
     int num_finished = 0;
     std::vector<int> finished;  // (num_envs) reserved; the first num_finished are this step's
   };
@@ -142,8 +153,11 @@ class VectorEnv {
   std::vector<Transition> transitions_;         // (num_envs)
   std::vector<double> observations_;            // (num_envs x obs_dim)
   std::vector<Slot> slots_;                     // (num_envs)
-  std::vector<Part> parts_;                     // (min(num_envs, the pool's threads))
-  std::vector<PartClock> part_clocks_;          // (parts)
+  // Never touched: a page of address space after transitions_, after the slots' own heap blocks
+  // (states, observation buffers), after observations_ and after slots_ (see the constructor).
+  std::unique_ptr<std::byte[]> guards_[4];
+  std::vector<Part> parts_;             // (min(num_envs, the pool's threads))
+  std::vector<PartClock> part_clocks_;  // (parts)
   // Written by the calling thread each step: a line of its own, away from the fields above.
   alignas(64) std::uint64_t total_steps_ = 0;
   std::vector<EpisodeStats> finished_;
