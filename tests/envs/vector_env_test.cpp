@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <mutex>
 #include <new>
 #include <thread>
 #include <vector>
@@ -253,6 +254,73 @@ TEST(VectorEnvTest, PartsCoverTheSlotsOneAThreadAtMost) {
   EXPECT_EQ(ten.part_begin(2), 5);
   EXPECT_EQ(ten.part_begin(4), 10);
   EXPECT_TRUE(ten.balancing());
+}
+
+// The pendulum, recording the states it resets and steps, and the thread of each step.
+class RecordingPendulum : public Environment {
+ public:
+  struct Call {
+    const State* state;
+    std::thread::id thread;
+  };
+  const Spec& spec() const override { return pendulum_.spec(); }
+  std::unique_ptr<State> NewState() const override { return pendulum_.NewState(); }
+  void Reset(std::uint64_t seed, State* state, std::span<double> observation) const override {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    resets_.push_back({state, std::this_thread::get_id()});
+    pendulum_.Reset(seed, state, observation);
+  }
+  void Step(std::span<const double> action, State* state, Transition* transition) const override {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    steps_.push_back({state, std::this_thread::get_id()});
+    pendulum_.Step(action, state, transition);
+  }
+
+  Pendulum pendulum_{false};
+  mutable std::mutex mutex_;
+  mutable std::vector<Call> resets_, steps_;
+};
+
+// Each part steps its slots in its own direction: away from the boundary of its pair (part 0
+// downwards, part 1 upwards), a part without a partner upwards; one thread a part.
+TEST(VectorEnvTest, PartsOfAPairStepAwayFromTheirBoundary) {
+  for (const int threads : {2, 3}) {
+    SCOPED_TRACE(threads);
+    const RecordingPendulum env;
+    ThreadPool pool(threads);
+    VectorEnv vec(env, 11, 5, &pool);
+    ASSERT_EQ(env.resets_.size(), 11u);  // slot order
+    const auto slot_of = [&](const State* state) {
+      for (std::size_t i = 0; i < env.resets_.size(); ++i) {
+        if (env.resets_[i].state == state) return static_cast<int>(i);
+      }
+      ADD_FAILURE() << "a state that was not reset";
+      return -1;
+    };
+    for (int step = 0; step < 3; ++step) {
+      env.steps_.clear();
+      vec.Step(TestActions(11, step));
+      ASSERT_EQ(env.steps_.size(), 11u);
+      for (int p = 0; p < vec.num_parts(); ++p) {
+        std::vector<int> order;
+        std::thread::id thread;
+        for (const RecordingPendulum::Call& call : env.steps_) {
+          const int slot = slot_of(call.state);
+          if (slot < vec.part_begin(p) || slot >= vec.part_begin(p + 1)) continue;
+          if (order.empty()) thread = call.thread;
+          EXPECT_EQ(call.thread, thread) << "part " << p << " on two threads";
+          order.push_back(slot);
+        }
+        std::vector<int> expected;
+        for (int slot = vec.part_begin(p); slot < vec.part_begin(p + 1); ++slot) {
+          expected.push_back(slot);
+        }
+        const bool downwards = p % 2 == 0 && p + 1 < vec.num_parts();
+        if (downwards) std::reverse(expected.begin(), expected.end());
+        EXPECT_EQ(order, expected) << "part " << p;
+      }
+    }
+  }
 }
 
 // Steps a 40-slot vector env of UnevenThreadsPendulum (2 us a step on the caller, 8 us on the
