@@ -15,7 +15,8 @@
 // of short slices of the six configurations in turn (10 rounds a repetition; the vector env
 // `--seconds` in all a repetition on each pool) and are medians over the rounds. MuJoCo tasks
 // also report the rate of bare mj_step x frame skip on the same model (RawPhysicsStepsPerSecond)
-// and ours / raw. The other figures are medians over --repetitions measurements of --seconds each,
+// and ours / raw (single_state_over_raw: the median of each repetition's ratio, the two measured
+// back to back). The other figures are medians over --repetitions measurements of --seconds each,
 // the configurations in turn within a repetition so that a change in the machine's load (it is
 // shared) hits them alike. Actions are uniform in the action bounds, drawn before the clock starts.
 
@@ -231,6 +232,7 @@ double Median(std::vector<double> values) {
 
 struct Samples {
   std::vector<double> single, vector_1, vector_2, raw, ceiling;
+  std::vector<double> over_raw;  // single / raw, each repetition's (measured back to back)
   // Every round's: the vector env's speedup, the task's ceiling, the first over the second, the
   // two half-size vector envs' ceiling, the speedup with near-equal parts (balancing off) and the
   // caller's slots with balancing on.
@@ -248,7 +250,21 @@ json BenchTask(const std::string& name, const Settings& settings) {
   SingleStateRate(*env, 0.2 * settings.seconds);  // warm-up: caches, page faults, CPU clock
   Samples s;
   for (int rep = 0; rep < settings.repetitions; ++rep) {
-    s.single.push_back(SingleStateRate(*env, settings.seconds));
+    // One state, and for MuJoCo tasks the bare physics, back to back (in turn first), so that
+    // their ratio compares moments of the same load.
+    double single = 0.0, raw = 0.0;
+#if RLSF_HAVE_MUJOCO
+    if (mujoco && rep % 2 == 1) raw = RawPhysicsStepsPerSecond(name, settings.seconds);
+#endif
+    single = SingleStateRate(*env, settings.seconds);
+#if RLSF_HAVE_MUJOCO
+    if (mujoco && rep % 2 == 0) raw = RawPhysicsStepsPerSecond(name, settings.seconds);
+#endif
+    s.single.push_back(single);
+    if (mujoco) {
+      s.raw.push_back(raw);
+      s.over_raw.push_back(single / raw);
+    }
     double vector_1 = 0.0, vector_2 = 0.0;
     for (const TwoThreadRound& round : TwoThreadRounds(*env, settings.num_envs, settings.seconds)) {
       vector_1 += round.vector_1 / kRounds;
@@ -263,9 +279,6 @@ json BenchTask(const std::string& name, const Settings& settings) {
     s.vector_1.push_back(vector_1);
     s.vector_2.push_back(vector_2);
     s.ceiling.push_back(ParallelCeiling(0.2 * settings.seconds));
-#if RLSF_HAVE_MUJOCO
-    if (mujoco) s.raw.push_back(RawPhysicsStepsPerSecond(name, settings.seconds));
-#endif
   }
   json row = {{"task", name}, {"engine", env->spec().engine}};
   row.update(Figures("single_state_steps_per_second", s.single));
@@ -281,7 +294,7 @@ json BenchTask(const std::string& name, const Settings& settings) {
   row.update(Figures("machine_2_thread_ceiling", s.ceiling));
   if (mujoco && !s.raw.empty()) {
     row.update(Figures("raw_physics_steps_per_second", s.raw));
-    row["single_state_over_raw"] = Median(s.single) / Median(s.raw);
+    row.update(Figures("single_state_over_raw", s.over_raw));
   }
   return row;
 }
