@@ -53,11 +53,12 @@ VectorEnv::VectorEnv(const Environment& env, int num_envs, std::uint64_t run_see
   RLSF_CHECK(obs_dim_ > 0 && action_dim_ > 0) << env.spec().name << ": empty observation or action";
   const auto n = static_cast<std::size_t>(num_envs_);
   // The arrays that the threads write a part each (and the slots' own heap blocks, which malloc
-  // serves one after the other from its arena) each end before a guard block of a page: the
-  // hardware prefetchers stay within a 4 KiB page, so a thread that steps its part away from the
-  // other part (see Part) does not fetch the other part's lines at the start of the next array.
-  // Each array on whole pages of its own (mmap) did 2%-3% worse than these guards on the pendulum
-  // and the driver tasks (probably the rows of the page-aligned arrays sharing cache sets).
+  // serves mostly one after the other from its arena, the first few from earlier gaps) each end
+  // before a guard block of a page: the hardware prefetchers stay within a 4 KiB page, so a thread
+  // that steps its part away from the other part (see Part) does not fetch the other part's lines
+  // at the start of the next array. Each array on whole pages of its own (mmap) did 2%-3% worse
+  // than these guards on the pendulum and the driver tasks (probably the rows of the page-aligned
+  // arrays sharing cache sets).
   const auto guard = [] { return std::make_unique_for_overwrite<std::byte[]>(kPageBytes); };
   states_.reserve(n);  // read only while stepping
   transitions_.reserve(n);
