@@ -249,17 +249,20 @@ json BenchTask(const std::string& name, const Settings& settings) {
   const bool mujoco = env->spec().engine == "mujoco";
   SingleStateRate(*env, 0.2 * settings.seconds);  // warm-up: caches, page faults, CPU clock
   Samples s;
+  const auto raw_rate = [&] {
+#if RLSF_HAVE_MUJOCO
+    return RawPhysicsStepsPerSecond(name, settings.seconds);
+#else
+    return 0.0;  // not called: no MuJoCo task without MuJoCo
+#endif
+  };
   for (int rep = 0; rep < settings.repetitions; ++rep) {
     // One state, and for MuJoCo tasks the bare physics, back to back (in turn first), so that
     // their ratio compares moments of the same load.
-    double single = 0.0, raw = 0.0;
-#if RLSF_HAVE_MUJOCO
-    if (mujoco && rep % 2 == 1) raw = RawPhysicsStepsPerSecond(name, settings.seconds);
-#endif
-    single = SingleStateRate(*env, settings.seconds);
-#if RLSF_HAVE_MUJOCO
-    if (mujoco && rep % 2 == 0) raw = RawPhysicsStepsPerSecond(name, settings.seconds);
-#endif
+    double raw = 0.0;
+    if (mujoco && rep % 2 == 1) raw = raw_rate();
+    const double single = SingleStateRate(*env, settings.seconds);
+    if (mujoco && rep % 2 == 0) raw = raw_rate();
     s.single.push_back(single);
     if (mujoco) {
       s.raw.push_back(raw);
