@@ -76,7 +76,10 @@ VectorEnv::VectorEnv(const Environment& env, int num_envs, std::uint64_t run_see
   // parts start near-equal, and a part may grow to all but one slot of each other part.
   const auto num_parts = static_cast<std::size_t>(split_.parts());
   parts_.resize(num_parts);
-  for (Part& part : parts_) part.finished.resize(n);
+  for (std::size_t p = 0; p < num_parts; ++p) {
+    parts_[p].descending = p % 2 == 0 && p + 1 < num_parts;  // see Part
+    parts_[p].finished.resize(n);
+  }
   part_clocks_.resize(num_parts);
   sample_starts_.resize(num_parts);
   sample_ends_.resize(num_parts);
@@ -140,7 +143,6 @@ void VectorEnv::ApplySplit() {
   for (std::size_t p = 0; p < parts_.size(); ++p) {
     parts_[p].begin = split_.begin(static_cast<int>(p));
     parts_[p].end = split_.begin(static_cast<int>(p) + 1);
-    parts_[p].descending = p % 2 == 0 && p + 1 < parts_.size();
   }
 }
 

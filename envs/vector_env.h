@@ -120,7 +120,7 @@ class VectorEnv {
   struct alignas(64) Part {
     int begin = 0;  // split_'s boundaries of this part, copied by ApplySplit onto the part's line
     int end = 0;
-    bool descending = false;
+    bool descending = false;  // fixed at construction: part 2k with a partner 2k + 1
     int num_finished = 0;
     std::vector<int> finished;  // (num_envs) reserved; the first num_finished are this step's
   };

@@ -32,6 +32,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench/common/bench_util.h"
 #include "core/error.h"
 #include "core/random.h"
 #include "core/thread_pool.h"
@@ -45,6 +46,8 @@
 
 namespace rlsf::envs {
 namespace {
+
+using bench::Median;
 
 using nlohmann::json;
 
@@ -222,12 +225,6 @@ double ParallelCeiling(double seconds) {
   work(iterations, &sinks[2]);
   other.join();
   return 2.0 * one_thread / watch.ElapsedSeconds();
-}
-
-double Median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  const std::size_t n = values.size();
-  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
 struct Samples {
