@@ -11,14 +11,17 @@
 // ceiling measured moments apart; vector_2_thread_ceiling: two threads each stepping a vector env
 // of half the slots on a pool of its own, nothing shared and no step in common, over the vector
 // env on one thread; speedup_even_split: the speedup with the vector env's balancing off,
-// near-equal parts; caller_slots: the slots balancing gave the caller). These come from rounds
-// of short slices of the six configurations in turn (10 rounds a repetition; the vector env
-// `--seconds` in all a repetition on each pool) and are medians over the rounds. MuJoCo tasks
-// also report the rate of bare mj_step x frame skip on the same model (RawPhysicsStepsPerSecond)
-// and ours / raw (single_state_over_raw: the median of each repetition's ratio, the two measured
-// back to back). The other figures are medians over --repetitions measurements of --seconds each,
-// the configurations in turn within a repetition so that a change in the machine's load (it is
-// shared) hits them alike. Actions are uniform in the action bounds, drawn before the clock starts.
+// near-equal parts; caller_slots: the slots balancing gave the caller; core_round_trip_ns: a round
+// trip between the two cores, and handoff_bound: the vector ceiling less what a step in common
+// must spend on that round trip, the most any two-thread step could reach (see HandoffBound),
+// with speedup_share_of_handoff_bound). These come from rounds of short slices of the
+// configurations in turn (10 rounds a repetition; the vector env `--seconds` in all a
+// repetition on each pool) and are medians over the rounds. MuJoCo tasks also report the rate of
+// bare mj_step x frame skip on the same model (RawPhysicsStepsPerSecond) and ours / raw
+// (single_state_over_raw: the median of each repetition's ratio, the two measured back to back).
+// The other figures are medians over --repetitions measurements of --seconds each, the
+// configurations in turn within a repetition so that a change in the machine's load (it is shared)
+// hits them alike. Actions are uniform in the action bounds, drawn before the clock starts.
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -33,6 +36,7 @@
 #include <vector>
 
 #include "bench/common/bench_util.h"
+#include "bench/common/round_trip.h"
 #include "core/error.h"
 #include "core/random.h"
 #include "core/thread_pool.h"
@@ -146,7 +150,24 @@ struct TwoThreadRound {
   double vector_ceiling = 0.0;            // two independent half-size vector envs over vector_1
   double even_split = 0.0;                // the speedup of 2 threads with balancing off
   int caller_slots = 0;                   // the caller's part after the round (balancing on)
+  double round_trip_ns = 0.0;             // between the two cores (bench/common/round_trip.h)
+  double handoff_bound = 0.0;             // HandoffBound
 };
+
+// The most a vector env stepped on two threads in common steps can reach over one thread, given
+// the vector ceiling (vc: two half-size vector envs stepping independently, over one thread) and
+// the cores' round trip: a step's job has to reach the worker and its done mark has to come back
+// (a round trip, rtt), and with the best split the caller steps rtt's worth of slots more than the
+// worker while the two messages travel, so the step takes at least t_half + rtt / 2, where t_half
+// = t_1 / vc is what a half-size env's step takes while the other steps too and t_1 the step on one
+// thread. The bound is t_1 / (t_half + rtt / 2). It leaves out what else a step in common costs
+// (the caller's checks, waiting for whichever part a disturbance slowed down), so it is an upper
+// bound; at 64 slots of the pendulum (a 6 us step on one thread) a 0.4 us round trip already takes
+// it from 2.0 to 1.88.
+double HandoffBound(double vector_ceiling, double one_thread_step_seconds, double round_trip_ns) {
+  const double half = one_thread_step_seconds / vector_ceiling;
+  return one_thread_step_seconds / (half + 0.5e-9 * round_trip_ns);
+}
 
 // Runs a() here and b() on a thread of its own at the same time; returns the sum of their rates.
 template <typename A, typename B>
@@ -195,6 +216,9 @@ std::vector<TwoThreadRound> TwoThreadRounds(const Environment& env, int num_envs
                                            [&] { return half_b.Run(0.5 * slice); }) /
                            round.vector_1;
     round.speedup = round.vector_2 / round.vector_1;
+    round.round_trip_ns = bench::CoreRoundTripNanoseconds();
+    round.handoff_bound =
+        HandoffBound(round.vector_ceiling, num_envs / round.vector_1, round.round_trip_ns);
   }
   return rounds;
 }
@@ -231,10 +255,11 @@ struct Samples {
   std::vector<double> single, vector_1, vector_2, raw, ceiling;
   std::vector<double> over_raw;  // single / raw, each repetition's (measured back to back)
   // Every round's: the vector env's speedup, the task's ceiling, the first over the second, the
-  // two half-size vector envs' ceiling, the speedup with near-equal parts (balancing off) and the
-  // caller's slots with balancing on.
+  // two half-size vector envs' ceiling, the speedup with near-equal parts (balancing off), the
+  // caller's slots with balancing on, the cores' round trip, the hand-off bound and the speedup
+  // over it.
   std::vector<double> speedups, task_ceilings, shares, vector_ceilings, even_split_speedups,
-      caller_slots;
+      caller_slots, round_trips_ns, handoff_bounds, bound_shares;
 };
 
 json Figures(const std::string& name, const std::vector<double>& samples) {
@@ -275,6 +300,9 @@ json BenchTask(const std::string& name, const Settings& settings) {
       s.even_split_speedups.push_back(round.even_split);
       s.vector_ceilings.push_back(round.vector_ceiling);
       s.caller_slots.push_back(round.caller_slots);
+      s.round_trips_ns.push_back(round.round_trip_ns);
+      s.handoff_bounds.push_back(round.handoff_bound);
+      s.bound_shares.push_back(round.speedup / round.handoff_bound);
     }
     s.vector_1.push_back(vector_1);
     s.vector_2.push_back(vector_2);
@@ -291,6 +319,9 @@ json BenchTask(const std::string& name, const Settings& settings) {
   row.update(Figures("vector_2_thread_ceiling", s.vector_ceilings));
   row.update(Figures("speedup_even_split", s.even_split_speedups));
   row.update(Figures("caller_slots", s.caller_slots));
+  row.update(Figures("core_round_trip_ns", s.round_trips_ns));
+  row.update(Figures("handoff_bound", s.handoff_bounds));
+  row.update(Figures("speedup_share_of_handoff_bound", s.bound_shares));
   row.update(Figures("machine_2_thread_ceiling", s.ceiling));
   if (mujoco && !s.raw.empty()) {
     row.update(Figures("raw_physics_steps_per_second", s.raw));
