@@ -32,6 +32,19 @@ int NumParts(int num_envs, const ThreadPool* pool) {
   return std::min(num_envs, pool->num_threads());
 }
 
+// Throws InputError, field `what`[`row` i][j], for the first non-finite value of `values`, rows of
+// `dim` values.
+void CheckFinite(std::span<const double> values, std::size_t dim, const char* what,
+                 const char* row) {
+  for (std::size_t k = 0; k < values.size(); ++k) {
+    if (!std::isfinite(values[k])) {
+      throw InputError(std::string(what) + "[" + row + " " + std::to_string(k / dim) + "][" +
+                           std::to_string(k % dim) + "]",
+                       std::to_string(values[k]), "a finite value");
+    }
+  }
+}
+
 // A timed Step costs four clock reads on the caller and two on each worker (about 30 ns each) and
 // a look at each worker's clock line, which comes from another core (0.1 us, 2 us when the cores'
 // exchanges are slow). So a Step is timed about every kTimingPeriod, and at most one in
@@ -119,13 +132,29 @@ void VectorEnv::CheckActions(std::span<const double> actions) const {
                      std::to_string(expected) + " values (" + std::to_string(num_envs_) +
                          " envs x action_dim " + std::to_string(action_dim_) + ")");
   }
-  for (std::size_t k = 0; k < expected; ++k) {
-    if (!std::isfinite(actions[k])) {
-      throw InputError("actions[env " + std::to_string(k / action_dim_) + "][" +
-                           std::to_string(k % action_dim_) + "]",
-                       std::to_string(actions[k]), "a finite value");
-    }
+  CheckFinite(actions, action_dim_, "actions", "env");
+}
+
+std::uint64_t VectorEnv::slot_episode(int slot) const {
+  RLSF_CHECK(slot >= 0 && slot < num_envs_) << "slot " << slot << " of " << num_envs_;
+  return slots_[static_cast<std::size_t>(slot)].episode;
+}
+
+bool VectorEnv::ReplaySlot(int slot, std::uint64_t episode, std::span<const double> actions) {
+  RLSF_CHECK(slot >= 0 && slot < num_envs_) << "slot " << slot << " of " << num_envs_;
+  if (actions.size() % action_dim_ != 0) {
+    throw InputError("replayed actions", std::to_string(actions.size()) + " values",
+                     "a multiple of action_dim " + std::to_string(action_dim_));
   }
+  CheckFinite(actions, action_dim_, "replayed actions", "step");
+  const auto i = static_cast<std::size_t>(slot);
+  slots_[i] = Slot();
+  slots_[i].episode = episode;
+  ResetSlot(slot);
+  for (std::size_t k = 0; k < actions.size(); k += action_dim_) {
+    if (StepSlot(slot, actions.subspan(k, action_dim_))) return false;
+  }
+  return true;
 }
 
 int VectorEnv::part_begin(int p) const {

@@ -73,6 +73,20 @@ class VectorEnv {
   void ClearFinishedEpisodes() { finished_.clear(); }
 
   std::uint64_t total_steps() const { return total_steps_; }  // env steps since the last Reset
+  std::uint64_t run_seed() const { return run_seed_; }        // the last Reset's
+
+  // For resuming a run from a checkpoint (algorithms::EnvSlots). The index of the episode that slot
+  // `slot` is in (0, 1, ...: its reset seed is EpisodeSeed(run_seed, slot, index)).
+  std::uint64_t slot_episode(int slot) const;
+  // Puts slot `slot` at the start of its `episode`-th episode and steps it, on the calling thread,
+  // through `actions` ((k x action_dim) row-major, k >= 0), with the statistics of those steps: the
+  // slot is then as Steps would have left it (environments are deterministic in their reset seed
+  // and actions). Returns false if the episode ends at one of the actions (they are not the start
+  // of an episode in progress), the slot then at the start of its next episode. A size that is not
+  // a multiple of action_dim or a non-finite value throws InputError before the slot moves.
+  // finished_episodes() and total_steps() stay as they are.
+  bool ReplaySlot(int slot, std::uint64_t episode, std::span<const double> actions);
+  void set_total_steps(std::uint64_t steps) { total_steps_ = steps; }
 
   // The split of the slots between the pool's threads: part p, stepped by thread p (the caller is
   // thread 0), is the slots [part_begin(p), part_begin(p + 1)), p in [0, num_parts()); there are

@@ -16,6 +16,7 @@
 #include "core/error.h"
 #include "core/random.h"
 #include "envs/classic/pendulum.h"
+#include "envs/registry.h"
 #include "tests/envs/trajectory_hash.h"
 
 // Counts heap allocations while `counting` is set, to assert that stepping allocates nothing.
@@ -401,6 +402,83 @@ TEST(VectorEnvTest, BadActionsThrowBeforeAnySlotMoves) {
   }
   EXPECT_EQ(ToVector(vec.observations()), observations);
   EXPECT_EQ(vec.total_steps(), 3u);
+}
+
+// ReplaySlot puts a slot where Steps had taken it: the same observation, and its episode then
+// ends with the statistics it would have had.
+TEST(VectorEnvTest, ReplaySlotRestoresAnEpisodeInProgress) {
+  const Pendulum env(true);
+  ThreadPool pool(2);
+  VectorEnv stepped(env, 3, 5, &pool);
+  std::vector<double> record;      // slot 1's actions in its episode in progress
+  for (int t = 0; t < 250; ++t) {  // 50 steps into slot 1's second episode (horizon 200)
+    const std::vector<double> actions = TestActions(3, t);
+    stepped.Step(actions);
+    record.push_back(actions[1]);
+    if (stepped.transitions()[1].terminated || stepped.transitions()[1].truncated) record.clear();
+  }
+  ASSERT_EQ(stepped.slot_episode(1), 1u);
+  ASSERT_EQ(record.size(), 50u);
+
+  VectorEnv replayed(env, 3, 5, &pool);
+  for (int t = 0; t < 10; ++t) replayed.Step(TestActions(3, 1000 + t));  // statistics to forget
+  ASSERT_TRUE(replayed.ReplaySlot(1, 1, record));
+  EXPECT_EQ(replayed.slot_episode(1), 1u);
+  EXPECT_EQ(ToVector(replayed.observation(1)), ToVector(stepped.observation(1)));
+  EXPECT_TRUE(replayed.finished_episodes().empty());
+  EXPECT_EQ(replayed.total_steps(), 30u);
+
+  stepped.ClearFinishedEpisodes();
+  for (int t = 250; t < 400; ++t) {  // slot 1's second episode ends at the last of these
+    stepped.Step(TestActions(3, t));
+    replayed.Step(TestActions(3, t));
+  }
+  const auto slot_1_episode_1 = [](const VectorEnv& vec) {
+    const auto& all = vec.finished_episodes();
+    const auto it = std::find_if(all.begin(), all.end(), [](const EpisodeStats& e) {
+      return e.slot == 1 && e.episode == 1;
+    });
+    return it == all.end() ? EpisodeStats{-1} : *it;
+  };
+  const EpisodeStats a = slot_1_episode_1(stepped), b = slot_1_episode_1(replayed);
+  ASSERT_EQ(a.slot, 1);
+  ASSERT_EQ(b.slot, 1);
+  EXPECT_EQ(b.episode_return, a.episode_return);
+  EXPECT_EQ(b.true_cost, a.true_cost);
+  EXPECT_LT(a.episode_return, 0.0);  // a sum worth comparing (the pendulum's rewards are <= 0)
+  EXPECT_EQ(b.violation_steps, a.violation_steps);
+  EXPECT_EQ(b.length, 200);
+}
+
+TEST(VectorEnvTest, ReplaySlotRefusesWhatIsNotAnEpisodeInProgress) {
+  const Pendulum env(false);
+  ThreadPool pool(1);
+  VectorEnv vec(env, 2, 5, &pool);
+  // The horizon's 200 actions end the episode: not an episode in progress.
+  EXPECT_FALSE(vec.ReplaySlot(0, 0, std::vector<double>(200, 0.5)));
+  EXPECT_EQ(vec.slot_episode(0), 1u);
+  EXPECT_TRUE(vec.ReplaySlot(0, 0, std::vector<double>(199, 0.5)));
+  EXPECT_EQ(vec.slot_episode(0), 0u);
+
+  const std::vector<double> observation = ToVector(vec.observation(1));
+  try {
+    vec.ReplaySlot(1, 3, std::vector<double>{0.0, std::numeric_limits<double>::infinity()});
+    ADD_FAILURE() << "an infinite action replayed";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "replayed actions[step 1][0]");
+  }
+  EXPECT_EQ(ToVector(vec.observation(1)), observation);
+  EXPECT_EQ(vec.slot_episode(1), 0u);
+
+  const auto driver = MakeEnvironment("driver_blocked");  // action_dim 2
+  VectorEnv driver_vec(*driver, 1, 5, &pool);
+  try {
+    driver_vec.ReplaySlot(0, 0, std::vector<double>(3, 0.0));
+    ADD_FAILURE() << "3 values replayed as actions of dimension 2";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "replayed actions");
+    EXPECT_EQ(e.value(), "3 values");
+  }
 }
 
 TEST(VectorEnvTest, RejectsNoEnvs) {
