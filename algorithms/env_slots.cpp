@@ -1,10 +1,8 @@
 #include "algorithms/env_slots.h"
 
 #include <algorithm>
-#include <cmath>
 #include <string>
 
-#include "core/check.h"
 #include "core/error.h"
 
 namespace rlsf::algorithms {
@@ -17,100 +15,44 @@ int CheckedNumEnvs(int num_envs) {
   return num_envs;
 }
 
+// The most actions an episode in progress can have taken: a horizon's.
+std::size_t MaxRecord(const envs::Spec& spec) {
+  return static_cast<std::size_t>(std::max(1, spec.horizon)) *
+         static_cast<std::size_t>(spec.action_dim);
+}
+
 }  // namespace
 
 EnvSlots::EnvSlots(const envs::Environment& env, int num_envs, std::uint64_t run_seed,
                    ThreadPool* pool)
-    : env_(env),
-      num_envs_(CheckedNumEnvs(num_envs)),
-      obs_dim_(static_cast<std::size_t>(env.spec().obs_dim)),
-      action_dim_(static_cast<std::size_t>(env.spec().action_dim)),
-      pool_(pool),
-      run_seed_(run_seed) {
-  RLSF_CHECK(pool_ != nullptr);
-  const auto n = static_cast<std::size_t>(num_envs_);
-  const std::size_t record =
-      static_cast<std::size_t>(std::max(1, env.spec().horizon)) * action_dim_;
-  for (std::size_t i = 0; i < n; ++i) {
-    states_.push_back(env_.NewState());
-    transitions_.emplace_back(env.spec().obs_dim);
-  }
-  observations_.assign(n * obs_dim_, 0.0);
-  slots_.resize(n);
-  for (Slot& slot : slots_) slot.actions.reserve(record);
-  finished_.reserve(std::max<std::size_t>(2 * n, 256));
-  for (int i = 0; i < num_envs_; ++i) ResetSlot(i);
-}
-
-void EnvSlots::ResetSlot(int slot) {
-  const auto i = static_cast<std::size_t>(slot);
-  slots_[i].actions.clear();
-  env_.Reset(envs::EpisodeSeed(run_seed_, slot, slots_[i].episode), states_[i].get(),
-             std::span<double>(observations_).subspan(i * obs_dim_, obs_dim_));
+    : vec_(env, CheckedNumEnvs(num_envs), run_seed, pool),
+      records_(static_cast<std::size_t>(num_envs)) {
+  for (std::vector<double>& record : records_) record.reserve(MaxRecord(env.spec()));
 }
 
 void EnvSlots::Step(std::span<const double> actions) {
-  const std::size_t expected = static_cast<std::size_t>(num_envs_) * action_dim_;
-  if (actions.size() != expected) {
-    throw InputError("actions", "size " + std::to_string(actions.size()),
-                     std::to_string(expected) + " values (num_envs x action_dim)");
+  const std::size_t already_finished = vec_.finished_episodes().size();
+  vec_.Step(actions);  // checks the actions before any slot moves
+  const auto dim = static_cast<std::size_t>(spec().action_dim);
+  for (std::size_t i = 0; i < records_.size(); ++i) {
+    const std::span<const double> action = actions.subspan(i * dim, dim);
+    records_[i].insert(records_[i].end(), action.begin(), action.end());
   }
-  for (std::size_t k = 0; k < expected; ++k) {
-    if (!std::isfinite(actions[k])) {
-      throw InputError("actions[env " + std::to_string(k / action_dim_) + "][" +
-                           std::to_string(k % action_dim_) + "]",
-                       std::to_string(actions[k]), "a finite value");
-    }
+  // A slot whose episode ended in this step has started the next one: nothing taken in it yet.
+  for (const envs::EpisodeStats& episode : vec_.finished_episodes().subspan(already_finished)) {
+    records_[static_cast<std::size_t>(episode.slot)].clear();
   }
-  pool_->ParallelFor(
-      static_cast<std::size_t>(num_envs_), [this, actions](std::size_t begin, std::size_t end) {
-        for (std::size_t i = begin; i < end; ++i) {
-          StepSlot(static_cast<int>(i), actions.subspan(i * action_dim_, action_dim_));
-        }
-      });
-  total_steps_ += static_cast<std::uint64_t>(num_envs_);
-  for (Slot& s : slots_) {  // on this thread, in slot order
-    if (!s.just_finished) continue;
-    finished_.push_back(s.finished);
-    s.just_finished = false;
-  }
-}
-
-void EnvSlots::StepSlot(int slot, std::span<const double> action) {
-  const auto i = static_cast<std::size_t>(slot);
-  envs::Transition& transition = transitions_[i];
-  Slot& s = slots_[i];
-  s.actions.insert(s.actions.end(), action.begin(), action.end());
-  env_.Step(action, states_[i].get(), &transition);
-  // The statistics are metrics: they may read the true cost.
-  const double cost = transition.true_cost(envs::TrueCostAccess::Grant());
-  s.episode_return += transition.reward;
-  s.true_cost += cost;
-  s.length += 1;
-  s.violation_steps += cost > 0.0 ? 1 : 0;
-  if (!transition.terminated && !transition.truncated) {
-    std::copy(transition.observation.begin(), transition.observation.end(),
-              observations_.begin() + static_cast<std::ptrdiff_t>(i * obs_dim_));
-    return;
-  }
-  s.finished = envs::EpisodeStats{slot,     s.episode,         s.episode_return,     s.true_cost,
-                                  s.length, s.violation_steps, transition.terminated};
-  s.just_finished = true;
-  s.episode += 1;
-  s.episode_return = s.true_cost = 0.0;
-  s.length = s.violation_steps = 0;
-  ResetSlot(slot);
 }
 
 void EnvSlots::Write(BinaryWriter* out) const {
   out->Tag("env-slots");
-  out->String(env_.spec().name);
-  out->Pod<std::int32_t>(num_envs_);
-  out->Pod<std::uint64_t>(run_seed_);
-  out->Pod<std::uint64_t>(total_steps_);
-  for (const Slot& s : slots_) {
-    out->Pod<std::uint64_t>(s.episode);
-    out->Vector(s.actions);
+  out->String(spec().name);
+  out->Pod<std::int32_t>(num_envs());
+  out->Pod<std::uint64_t>(vec_.run_seed());
+  out->Pod<std::uint64_t>(total_steps());
+  for (int i = 0; i < num_envs(); ++i) {
+    out->Pod<std::uint64_t>(vec_.slot_episode(i));
+    out->Vector(records_[static_cast<std::size_t>(i)]);
   }
 }
 
@@ -119,41 +61,37 @@ void EnvSlots::Read(BinaryReader* in) {
   const std::string name = in->String("env name");
   const auto num_envs = in->Pod<std::int32_t>("num_envs");
   const auto run_seed = in->Pod<std::uint64_t>("run seed");
-  if (name != env_.spec().name || num_envs != num_envs_ || run_seed != run_seed_) {
+  if (name != spec().name || num_envs != this->num_envs() || run_seed != vec_.run_seed()) {
     in->Corrupt("env slots", name + " x " + std::to_string(num_envs) + ", seed " +
-                                 std::to_string(run_seed) + " (this run: " + env_.spec().name +
-                                 " x " + std::to_string(num_envs_) + ", seed " +
-                                 std::to_string(run_seed_) + ")");
+                                 std::to_string(run_seed) + " (this run: " + spec().name + " x " +
+                                 std::to_string(this->num_envs()) + ", seed " +
+                                 std::to_string(vec_.run_seed()) + ")");
   }
   const auto total_steps = in->Pod<std::uint64_t>("total steps");
-  std::vector<std::vector<double>> records(slots_.size());
-  std::vector<std::uint64_t> episodes(slots_.size());
-  const std::size_t max_record =
-      static_cast<std::size_t>(std::max(1, env_.spec().horizon)) * action_dim_;
-  for (std::size_t i = 0; i < slots_.size(); ++i) {
+  const auto dim = static_cast<std::size_t>(spec().action_dim);
+  std::vector<std::vector<double>> records(records_.size());
+  std::vector<std::uint64_t> episodes(records_.size());
+  for (std::size_t i = 0; i < records_.size(); ++i) {
     episodes[i] = in->Pod<std::uint64_t>("slot episode");
-    records[i] = in->Vector<double>("slot actions", max_record);
-    if (records[i].size() % action_dim_ != 0) {
+    records[i] = in->Vector<double>("slot actions", MaxRecord(spec()));
+    if (records[i].size() % dim != 0) {
       in->Corrupt("slot actions", std::to_string(records[i].size()) + " values");
     }
   }
   // Replay each slot's episode in progress from its reset seed.
-  finished_.clear();
-  total_steps_ = total_steps;
-  for (std::size_t i = 0; i < slots_.size(); ++i) {
-    Slot& s = slots_[i];
-    s.episode = episodes[i];
-    s.episode_return = s.true_cost = 0.0;
-    s.length = s.violation_steps = 0;
-    s.just_finished = false;
-    ResetSlot(static_cast<int>(i));
-    const std::vector<double>& record = records[i];
-    for (std::size_t k = 0; k < record.size(); k += action_dim_) {
-      StepSlot(static_cast<int>(i), std::span<const double>(record).subspan(k, action_dim_));
-      if (s.just_finished) {
-        in->Corrupt("slot actions", "an episode that ends before its recorded actions do");
-      }
+  vec_.ClearFinishedEpisodes();
+  vec_.set_total_steps(total_steps);
+  for (std::size_t i = 0; i < records_.size(); ++i) {
+    bool replayed = false;
+    try {
+      replayed = vec_.ReplaySlot(static_cast<int>(i), episodes[i], records[i]);
+    } catch (const InputError& e) {  // a non-finite action
+      in->Corrupt("slot actions", e.what());
     }
+    if (!replayed) {
+      in->Corrupt("slot actions", "an episode that ends before its recorded actions do");
+    }
+    records_[i].assign(records[i].begin(), records[i].end());
   }
 }
 

@@ -1,18 +1,17 @@
 #pragma once
-// N episodes of one Environment stepped together on a ThreadPool, exactly as envs::VectorEnv
-// steps them (the same episode seeds EpisodeSeed(run_seed, slot, j), the same auto-reset
-// convention, the same per-episode statistics, so the trajectories are identical), plus what an
-// exact resume needs: envs::State is opaque and cannot be saved, so every slot remembers the
-// actions of its episode in progress, and a checkpoint stores (episode index, actions, statistics
-// so far). Read() resets each slot to that episode's seed and replays the actions: environments
-// are deterministic in (reset seed, actions), so the states, observations and statistics come
-// back bit for bit, whatever the engine. The replay costs at most one horizon of steps a slot.
+// N episodes of one Environment stepped together on a ThreadPool: an envs::VectorEnv (the same
+// episode seeds EpisodeSeed(run_seed, slot, j), auto-reset, per-episode statistics and stepping),
+// plus what an exact resume needs: envs::State is opaque and cannot be saved, so every slot
+// remembers the actions of its episode in progress, and a checkpoint stores (episode index,
+// actions). Read() puts each slot back at that episode's reset seed and replays the actions
+// (VectorEnv::ReplaySlot): environments are deterministic in (reset seed, actions), so the states,
+// observations and statistics come back bit for bit, whatever the engine. The replay costs at most
+// one horizon of steps a slot.
 //
 // Memory: each slot's action record holds at most horizon x action_dim doubles (reserved at
 // construction; stepping allocates nothing).
 
 #include <cstdint>
-#include <memory>
 #include <span>
 #include <vector>
 
@@ -33,15 +32,15 @@ class EnvSlots {
   // non-finite value throws InputError before any slot moves.
   void Step(std::span<const double> actions);
 
-  int num_envs() const { return num_envs_; }
-  const envs::Spec& spec() const { return env_.spec(); }
-  const envs::Environment& environment() const { return env_; }
-  std::span<const double> observations() const { return observations_; }  // (num_envs x obs_dim)
-  std::span<const envs::Transition> transitions() const { return transitions_; }
+  int num_envs() const { return vec_.num_envs(); }
+  const envs::Spec& spec() const { return vec_.spec(); }
+  const envs::Environment& environment() const { return vec_.environment(); }
+  std::span<const double> observations() const { return vec_.observations(); }
+  std::span<const envs::Transition> transitions() const { return vec_.transitions(); }
   // Finished since the last clear, by step then slot (VectorEnv's order).
-  std::span<const envs::EpisodeStats> finished_episodes() const { return finished_; }
-  void ClearFinishedEpisodes() { finished_.clear(); }
-  std::uint64_t total_steps() const { return total_steps_; }
+  std::span<const envs::EpisodeStats> finished_episodes() const { return vec_.finished_episodes(); }
+  void ClearFinishedEpisodes() { vec_.ClearFinishedEpisodes(); }
+  std::uint64_t total_steps() const { return vec_.total_steps(); }
 
   // Checkpoint: the slots' episodes in progress. Read needs an EnvSlots built with the same
   // environment, num_envs and run seed (else InputError), and replays the episodes.
@@ -49,31 +48,8 @@ class EnvSlots {
   void Read(BinaryReader* in);
 
  private:
-  struct alignas(64) Slot {
-    std::uint64_t episode = 0;
-    double episode_return = 0.0;
-    double true_cost = 0.0;
-    int length = 0;
-    int violation_steps = 0;
-    bool just_finished = false;
-    envs::EpisodeStats finished;
-    std::vector<double> actions;  // (length x action_dim) of the episode in progress
-  };
-  void StepSlot(int slot, std::span<const double> action);
-  void ResetSlot(int slot);
-
-  const envs::Environment& env_;
-  const int num_envs_;
-  const std::size_t obs_dim_;
-  const std::size_t action_dim_;
-  ThreadPool* pool_;
-  std::uint64_t run_seed_;
-  std::uint64_t total_steps_ = 0;
-  std::vector<std::unique_ptr<envs::State>> states_;
-  std::vector<envs::Transition> transitions_;
-  std::vector<double> observations_;
-  std::vector<Slot> slots_;
-  std::vector<envs::EpisodeStats> finished_;
+  envs::VectorEnv vec_;
+  std::vector<std::vector<double>> records_;  // (num_envs) the actions of each episode in progress
 };
 
 }  // namespace rlsf::algorithms

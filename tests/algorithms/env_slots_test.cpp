@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <sstream>
+#include <string>
 #include <vector>
 
 #include "core/error.h"
@@ -96,6 +98,44 @@ TEST(EnvSlotsTest, CheckpointReplaysEpisodesInProgressExactly) {
   EnvSlots other(*env, 3, 11, &pool);
   BinaryReader other_reader(again, "env slots");
   EXPECT_THROW(other.Read(&other_reader), InputError);
+}
+
+// A checkpoint written by hand: slot 0 in episode 0 after `actions`.
+std::stringstream HandWrittenCheckpoint(const std::vector<double>& actions) {
+  std::stringstream stream;
+  BinaryWriter out(stream);
+  out.Tag("env-slots");
+  out.String("pendulum");
+  out.Pod<std::int32_t>(1);
+  out.Pod<std::uint64_t>(11);
+  out.Pod<std::uint64_t>(actions.size());
+  out.Pod<std::uint64_t>(0);
+  out.Vector(actions);
+  return stream;
+}
+
+// Recorded actions that are not an episode in progress are refused, naming what is wrong.
+TEST(EnvSlotsTest, RefusesCheckpointsThatAreNotEpisodesInProgress) {
+  const auto env = envs::MakeEnvironment("pendulum");
+  ThreadPool pool(1);
+  EnvSlots slots(*env, 1, 11, &pool);
+  const auto refused = [&](const std::vector<double>& actions, const std::string& why) {
+    std::stringstream stream = HandWrittenCheckpoint(actions);
+    BinaryReader in(stream, "env slots");
+    try {
+      slots.Read(&in);
+      ADD_FAILURE() << why << " accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("slot actions"), std::string::npos) << e.what();
+    }
+  };
+  refused(std::vector<double>(200, 0.5), "a whole episode (the horizon's 200 actions)");
+  refused({0.5, std::nan(""), 0.5}, "a NaN action");
+
+  std::stringstream good = HandWrittenCheckpoint(std::vector<double>(150, 0.5));
+  BinaryReader in(good, "env slots");
+  slots.Read(&in);
+  EXPECT_EQ(slots.total_steps(), 150u);
 }
 
 TEST(EnvSlotsTest, RefusesBadActionsAndSizes) {
