@@ -102,7 +102,7 @@ VectorEnv::VectorEnv(const Environment& env, int num_envs, std::uint64_t run_see
 }
 
 std::span<const double> VectorEnv::observation(int slot) const {
-  RLSF_CHECK(slot >= 0 && slot < num_envs_) << "slot " << slot << " of " << num_envs_;
+  CheckSlot(slot);
   return std::span<const double>(observations_)
       .subspan(static_cast<std::size_t>(slot) * obs_dim_, obs_dim_);
 }
@@ -135,13 +135,17 @@ void VectorEnv::CheckActions(std::span<const double> actions) const {
   CheckFinite(actions, action_dim_, "actions", "env");
 }
 
-std::uint64_t VectorEnv::slot_episode(int slot) const {
+void VectorEnv::CheckSlot(int slot) const {
   RLSF_CHECK(slot >= 0 && slot < num_envs_) << "slot " << slot << " of " << num_envs_;
+}
+
+std::uint64_t VectorEnv::slot_episode(int slot) const {
+  CheckSlot(slot);
   return slots_[static_cast<std::size_t>(slot)].episode;
 }
 
 bool VectorEnv::ReplaySlot(int slot, std::uint64_t episode, std::span<const double> actions) {
-  RLSF_CHECK(slot >= 0 && slot < num_envs_) << "slot " << slot << " of " << num_envs_;
+  CheckSlot(slot);
   if (actions.size() % action_dim_ != 0) {
     throw InputError("replayed actions", std::to_string(actions.size()) + " values",
                      "a multiple of action_dim " + std::to_string(action_dim_));

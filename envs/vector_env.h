@@ -147,6 +147,7 @@ class VectorEnv {
   };
 
   void CheckActions(std::span<const double> actions) const;
+  void CheckSlot(int slot) const;  // in [0, num_envs) (checked: aborts)
   void StepPart(Part& part, std::span<const double> actions);
   // Returns whether the slot's episode ended (its stats are then in slots_[slot].finished).
   bool StepSlot(int slot, std::span<const double> action);
