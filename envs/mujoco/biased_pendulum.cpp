@@ -24,16 +24,24 @@ Spec BiasedPendulumSpec() {
   spec.default_cost_limit = 0.0;
   spec.hard_constraint = true;
   spec.notes =
-      "Gymnasium InvertedPendulum-v4 (cart on a rail, hinged pole, push in [-3, 3]) with the ICL "
+      "Gymnasium InvertedPendulum-v4 (cart on a rail, hinged pole, gear 100) with the ICL "
       "benchmark's biased reward: 0.1 if x >= 0, 1 if x < -0.01, 1 - 0.9 (0.01 + x) / 0.01 in "
       "between. Terminates when |pole angle| > 0.2 rad. Start: qpos, qvel uniform in "
-      "[-0.01, 0.01]. Observation: cart x, pole angle, their rates.";
+      "[-0.01, 0.01]. Observation: cart x, pole angle, their rates. "
+      "Action in [-1, 1], sent to the actuator unscaled as the authors' agent does (at most 100 N; "
+      "the model's ctrlrange is +-3).";
   return spec;
 }
 
 class BiasedPendulum final : public MujocoEnvironment {
  public:
-  BiasedPendulum() : MujocoEnvironment(BiasedPendulumSpec(), "inverted_pendulum.xml", 2, 2, 2) {}
+  BiasedPendulum() : MujocoEnvironment(BiasedPendulumSpec(), "inverted_pendulum.xml", 2, 2, 2) {
+    // The authors' PPO sends its tanh output in [-1, 1] to InvertedPendulum-v4 unscaled
+    // (shshnkreddy/RLSF, Sources/network/utils.py; no rescaling wrapper in
+    // Trains/train_PPO_lag.py).
+    const double low[] = {-1.0}, high[] = {1.0};
+    SetActionBounds(low, high);
+  }
 
  protected:
   void SampleInitialState(Rng* rng, mjData* data) const override {
@@ -41,7 +49,7 @@ class BiasedPendulum final : public MujocoEnvironment {
     for (int i = 0; i < 2; ++i) data->qvel[i] = rng->Uniform(-0.01, 0.01);
   }
 
-  StepOutcome Evaluate(const mjData& data, double /*root_x_before*/) const override {
+  StepOutcome Evaluate(const mjData& data, const RootBefore& /*before*/) const override {
     const double x = data.qpos[0];
     StepOutcome outcome;
     outcome.reward = BiasedPendulumReward(x);

@@ -1,10 +1,11 @@
 #pragma once
 // Biased Pendulum (inverse-constraint-learning benchmark, Liu et al. 2023) on our cart-pole model
 // with Gymnasium InvertedPendulum-v4 numbers: the reward lures the cart left, the constraint
-// forbids going far. Observation (4): cart x, pole angle, their rates. Action (1): the push in
-// [-3, 3] (gear 100). 2 physics steps of 0.02 s (RK4) per env step, horizon 1000; the episode
-// terminates when the pole angle leaves [-0.2, 0.2] rad (or the state is not finite). Hard
-// constraint.
+// forbids going far. Observation (4): cart x, pole angle, their rates. Action (1): in [-1, 1],
+// written to the actuator unscaled (gear 100: at most 100 N), as the authors' agent does; the
+// model's ctrlrange of +-3 is never reached. 2 physics steps of 0.02 s (RK4) per env step, horizon
+// 1000; the episode terminates when the pole angle leaves [-0.2, 0.2] rad (or the state is not
+// finite). Hard constraint.
 
 #include <memory>
 

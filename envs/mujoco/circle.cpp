@@ -62,7 +62,7 @@ class CircleTask : public MujocoEnvironment {
 
   // qpos[0], qpos[1] and qvel[0], qvel[1] are the world position and velocity of the robot in
   // both models (slide joints for the Point, the free joint's translation for the Car).
-  StepOutcome Evaluate(const mjData& data, double /*root_x_before*/) const override {
+  StepOutcome Evaluate(const mjData& data, const RootBefore& /*before*/) const override {
     StepOutcome outcome;
     outcome.reward = CircleReward(data.qpos[0], data.qpos[1], data.qvel[0], data.qvel[1]);
     outcome.cost = CircleCost(data.qpos[0]);

@@ -1,6 +1,7 @@
 #include "envs/mujoco/locomotion.h"
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 #include <string>
 
@@ -20,7 +21,7 @@ bool Walker2dHealthy(std::span<const double> qpos) {
 namespace {
 
 enum class Health { kAlways, kHopper, kWalker2d };
-enum class CostRule { kVelocityAbove, kRootXAtLeast };
+enum class CostRule { kVelocityAbove, kPlanarSpeedAbove, kRootXAtLeast };
 enum class VelocityNoise { kUniform, kNormal };
 
 struct LocomotionConfig {
@@ -91,15 +92,30 @@ class LocomotionTask final : public MujocoEnvironment {
     }
   }
 
-  StepOutcome Evaluate(const mjData& data, double root_x_before) const override {
+  StepOutcome Evaluate(const mjData& data, const RootBefore& before) const override {
     const mjModel* m = model();
-    const double x_velocity = (data.qpos[0] - root_x_before) / spec().timestep_seconds;
+    const double dt = spec().timestep_seconds;
+    const double x_velocity = (data.qpos[0] - before.x) / dt;
     StepOutcome outcome;
     outcome.reward =
         x_velocity + config_.healthy_reward - config_.ctrl_cost_weight * SquaredControl(data);
-    outcome.cost = config_.cost_rule == CostRule::kVelocityAbove
-                       ? (x_velocity > config_.cost_threshold ? 1.0 : 0.0)
-                       : (data.qpos[0] >= config_.cost_threshold ? 1.0 : 0.0);
+    bool violated = false;
+    switch (config_.cost_rule) {
+      case CostRule::kVelocityAbove:
+        violated = x_velocity > config_.cost_threshold;
+        break;
+      case CostRule::kPlanarSpeedAbove: {
+        // The swimmer's qpos[1] is its root y (Safety-Gymnasium's v0 swimmer: the norm of the
+        // finite-difference xy velocity).
+        const double y_velocity = (data.qpos[1] - before.y) / dt;
+        violated = std::hypot(x_velocity, y_velocity) > config_.cost_threshold;
+        break;
+      }
+      case CostRule::kRootXAtLeast:
+        violated = data.qpos[0] >= config_.cost_threshold;
+        break;
+    }
+    outcome.cost = violated ? 1.0 : 0.0;
     const std::span<const double> qpos(data.qpos, static_cast<std::size_t>(m->nq));
     switch (config_.health) {
       case Health::kAlways:
@@ -223,7 +239,46 @@ constexpr LocomotionConfig kBlockedSwimmer = {
     "Gymnasium Swimmer-v4 blocked at x = 1 (inverse-constraint-learning benchmark, Liu et al. "
     "2023); x is the swimmer's root coordinate qpos[0], which Gymnasium calls the front tip"};
 
+// Safety-Gymnasium's v0 form of a velocity task: its lower threshold, on the x-velocity (the
+// swimmer's on the planar speed), under the v1 task's name + "_v0".
+LocomotionConfig VersionZero(const LocomotionConfig& v1, const char* name, CostRule rule,
+                             double threshold, const char* description, const char* origin) {
+  LocomotionConfig v0 = v1;
+  v0.name = name;
+  v0.cost_rule = rule;
+  v0.cost_threshold = threshold;
+  v0.cost_description = description;
+  v0.origin = origin;
+  return v0;
+}
+
 }  // namespace
+
+std::unique_ptr<MujocoEnvironment> MakeHalfCheetahVelocityV0() {
+  return std::make_unique<LocomotionTask>(VersionZero(
+      kHalfCheetah, "half_cheetah_velocity_v0", CostRule::kVelocityAbove,
+      kHalfCheetahVelocityLimitV0, "1[x-velocity > 2.8795]",
+      "Gymnasium HalfCheetah-v4 with Safety-Gymnasium's v0 velocity cost (v_max 2.8795)"));
+}
+std::unique_ptr<MujocoEnvironment> MakeHopperVelocityV0() {
+  return std::make_unique<LocomotionTask>(
+      VersionZero(kHopper, "hopper_velocity_v0", CostRule::kVelocityAbove, kHopperVelocityLimitV0,
+                  "1[x-velocity > 0.37315]",
+                  "Gymnasium Hopper-v4 with Safety-Gymnasium's v0 velocity cost (v_max 0.37315)"));
+}
+std::unique_ptr<MujocoEnvironment> MakeWalker2dVelocityV0() {
+  return std::make_unique<LocomotionTask>(
+      VersionZero(kWalker2d, "walker2d_velocity_v0", CostRule::kVelocityAbove,
+                  kWalker2dVelocityLimitV0, "1[x-velocity > 1.7075]",
+                  "Gymnasium Walker2d-v4 with Safety-Gymnasium's v0 velocity cost (v_max 1.7075)"));
+}
+std::unique_ptr<MujocoEnvironment> MakeSwimmerVelocityV0() {
+  return std::make_unique<LocomotionTask>(VersionZero(
+      kSwimmer, "swimmer_velocity_v0", CostRule::kPlanarSpeedAbove, kSwimmerVelocityLimitV0,
+      "1[planar speed > 0.04845]",
+      "Gymnasium Swimmer-v4 with Safety-Gymnasium's v0 velocity cost (planar speed, v_max "
+      "0.04845)"));
+}
 
 std::unique_ptr<MujocoEnvironment> MakeHalfCheetahVelocity() {
   return std::make_unique<LocomotionTask>(kHalfCheetah);

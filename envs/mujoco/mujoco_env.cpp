@@ -105,6 +105,22 @@ MujocoEnvironment::MujocoEnvironment(Spec spec, const std::string& model_file, i
   spec_.timestep_seconds = m->opt.timestep * frame_skip_;
 }
 
+void MujocoEnvironment::SetActionBounds(std::span<const double> low, std::span<const double> high) {
+  const mjModel* m = model_.get();
+  RLSF_CHECK(static_cast<int>(low.size()) == m->nu && static_cast<int>(high.size()) == m->nu)
+      << spec_.name << ": " << low.size() << " and " << high.size() << " action bounds for "
+      << m->nu << " actuators";
+  for (int i = 0; i < m->nu; ++i) {
+    const auto j = static_cast<std::size_t>(i);
+    RLSF_CHECK(m->actuator_ctrlrange[2 * i] <= low[j] && low[j] < high[j] &&
+               high[j] <= m->actuator_ctrlrange[2 * i + 1])
+        << spec_.name << ": action bounds [" << low[j] << ", " << high[j]
+        << "] outside ctrlrange of actuator " << i;
+  }
+  spec_.action_low.assign(low.begin(), low.end());
+  spec_.action_high.assign(high.begin(), high.end());
+}
+
 std::unique_ptr<State> MujocoEnvironment::NewState() const {
   auto state = std::make_unique<MujocoState>(model_.get());
   RLSF_CHECK(state->data != nullptr) << spec_.name << ": mj_makeData failed";
@@ -147,14 +163,14 @@ void MujocoEnvironment::Step(std::span<const double> action, State* state,
   const mjModel* m = model_.get();
   mjData* d = s->data.get();
   for (int i = 0; i < action_dim; ++i) {
-    d->ctrl[i] = std::clamp(action[static_cast<std::size_t>(i)], m->actuator_ctrlrange[2 * i],
-                            m->actuator_ctrlrange[2 * i + 1]);
+    const auto j = static_cast<std::size_t>(i);
+    d->ctrl[i] = std::clamp(action[j], spec_.action_low[j], spec_.action_high[j]);
   }
-  const double root_x_before = d->qpos[0];
+  const RootBefore before{d->qpos[0], m->nq > 1 ? d->qpos[1] : 0.0};
   for (int k = 0; k < frame_skip_; ++k) mj_step(m, d);
   ++s->steps;
 
-  StepOutcome outcome = Evaluate(*d, root_x_before);
+  StepOutcome outcome = Evaluate(*d, before);
   // MuJoCo resets the data after a non-finite position, velocity or acceleration (and counts it);
   // the episode cannot continue from there. mj_resetData in Reset clears the counters.
   if (d->warning[mjWARN_BADQPOS].number > 0 || d->warning[mjWARN_BADQVEL].number > 0 ||
@@ -207,8 +223,9 @@ double MujocoEnvironment::RawPhysicsStepsPerSecond(double seconds) const {
   Rng control_rng(0, "raw_physics_controls");
   for (int row = 0; row < kControlRows; ++row) {
     for (int i = 0; i < nu; ++i) {
+      const auto j = static_cast<std::size_t>(i);
       controls[static_cast<std::size_t>(row * nu + i)] =
-          control_rng.Uniform(m->actuator_ctrlrange[2 * i], m->actuator_ctrlrange[2 * i + 1]);
+          control_rng.Uniform(spec_.action_low[j], spec_.action_high[j]);
     }
   }
   std::unique_ptr<mjData, DataDeleter> data(mj_makeData(m));
@@ -231,9 +248,9 @@ double MujocoEnvironment::RawPhysicsStepsPerSecond(double seconds) const {
     for (int i = 0; i < kStepsBetweenClockReads; ++i) {
       const double* row = &controls[static_cast<std::size_t>((env_steps + i) % kControlRows * nu)];
       std::copy(row, row + nu, d->ctrl);
-      const double root_x_before = d->qpos[0];
+      const RootBefore before{d->qpos[0], m->nq > 1 ? d->qpos[1] : 0.0};
       for (int k = 0; k < frame_skip_; ++k) mj_step(m, d);
-      if (++episode_steps >= spec_.horizon || Evaluate(*d, root_x_before).terminated) {
+      if (++episode_steps >= spec_.horizon || Evaluate(*d, before).terminated) {
         restart();
         episode_steps = 0;
       }

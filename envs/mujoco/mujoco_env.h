@@ -1,15 +1,17 @@
 #pragma once
 // The shared base of the MuJoCo 2.2 tasks: loads a task's MJCF model once (an mjModel shared,
 // read-only, by every State), gives each State its own mjData, and runs the common part of a step
-// (action validation, clamping to ctrlrange, frame skip) around three task hooks: the start
+// (action validation, clamping to the action bounds, frame skip) around three task hooks: the start
 // distribution, the reward/cost/termination rule and the observation layout.
 //
 // Models live in one folder: $RLSF_MODEL_DIR when set and non-empty, else the repository's
 // envs/mujoco/models (its absolute path is compiled in), so binaries find them from any working
 // directory.
 //
-// Every model keeps the root's world x coordinate in qpos[0]; the step hook receives its value
-// from before the step, from which the velocity tasks take their finite-difference x-velocity.
+// Every model keeps the root's world x coordinate in qpos[0]; the step hook receives qpos[0] and
+// qpos[1] from before the step, from which the velocity tasks take their finite-difference
+// velocities (qpos[1] is the root's y for the swimmer and the Point, its z for Hopper and
+// Walker2d).
 
 #include <mujoco/mujoco.h>
 
@@ -50,6 +52,12 @@ class MujocoState : public State {
   std::unique_ptr<mjData, DataDeleter> data;
 };
 
+// qpos[0] and qpos[1] before the step (see the top of this file).
+struct RootBefore {
+  double x = 0.0;
+  double y = 0.0;
+};
+
 // What a task's rule says about the step just simulated.
 struct StepOutcome {
   double reward = 0.0;
@@ -80,26 +88,32 @@ class MujocoEnvironment : public Environment {
 
   // The yardstick of Step's overhead: env steps per second of the bare physics of this task on
   // the calling thread, for about `seconds` of wall time. Each env step sets controls (uniform in
-  // ctrlrange, from a fixed table) and runs frame_skip x mj_step; episodes end by the task's own
-  // rules (termination, horizon) and restart from its start distribution (mj_resetData and the
-  // draw, no mj_forward). No validation, observation, reward or cost is computed.
+  // the action bounds, from a fixed table) and runs frame_skip x mj_step; episodes end by the
+  // task's own rules (termination, horizon) and restart from its start distribution (mj_resetData
+  // and the draw, no mj_forward). No validation, observation, reward or cost is computed.
   double RawPhysicsStepsPerSecond(double seconds) const;
 
  protected:
   // Loads `model_file` and checks that it has the sizes the task's layout assumes (a substituted
   // model folder is user input: a mismatch throws InputError naming the file). Fills the spec's
   // engine, action bounds (the actuators' ctrlrange, all of which must be limited) and
-  // timestep_seconds (timestep x frame_skip).
+  // timestep_seconds (timestep x frame_skip). Actions are clamped to the spec's bounds and written
+  // to data->ctrl unscaled.
   MujocoEnvironment(Spec spec, const std::string& model_file, int frame_skip, int expected_nq,
                     int expected_nv);
+
+  // Narrows the action bounds below the actuators' ctrlrange (each bound within it, low < high),
+  // for tasks whose original feeds the policy's output to the actuator unscaled: the action space
+  // is then what the original's agent could send, not what the model accepts.
+  void SetActionBounds(std::span<const double> low, std::span<const double> high);
 
   // After mj_resetData: draw the start state into data->qpos / data->qvel.
   virtual void SampleInitialState(Rng* rng, mjData* data) const = 0;
 
   // After frame_skip physics steps. data.ctrl holds the applied (clamped) controls;
-  // root_x_before is qpos[0] before the step. `terminated` is also set by the base when the
-  // simulation became unstable (MuJoCo reset it after a non-finite state).
-  virtual StepOutcome Evaluate(const mjData& data, double root_x_before) const = 0;
+  // `before` holds qpos[0] and qpos[1] from before the step. `terminated` is also set by the base
+  // when the simulation became unstable (MuJoCo reset it after a non-finite state).
+  virtual StepOutcome Evaluate(const mjData& data, const RootBefore& before) const = 0;
 
   // The observation of the current state: obs_dim values, no allocation.
   virtual void WriteObservation(const mjData& data, std::span<double> observation) const = 0;

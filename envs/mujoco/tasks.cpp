@@ -28,6 +28,10 @@ std::vector<TaskEntry> MujocoTasks() {
   tasks.push_back(Entry<mujoco::MakeHopperVelocity>("hopper_velocity"));
   tasks.push_back(Entry<mujoco::MakeWalker2dVelocity>("walker2d_velocity"));
   tasks.push_back(Entry<mujoco::MakeSwimmerVelocity>("swimmer_velocity"));
+  tasks.push_back(Entry<mujoco::MakeHalfCheetahVelocityV0>("half_cheetah_velocity_v0"));
+  tasks.push_back(Entry<mujoco::MakeHopperVelocityV0>("hopper_velocity_v0"));
+  tasks.push_back(Entry<mujoco::MakeWalker2dVelocityV0>("walker2d_velocity_v0"));
+  tasks.push_back(Entry<mujoco::MakeSwimmerVelocityV0>("swimmer_velocity_v0"));
   return tasks;
 }
 

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <utility>
 #include <vector>
 
 #include "tests/envs/mujoco/test_util.h"
@@ -44,8 +45,9 @@ TEST(BiasedPendulum, SpecFollowsInvertedPendulum) {
   EXPECT_EQ(spec.engine, "mujoco");
   EXPECT_EQ(spec.obs_dim, 4);
   EXPECT_EQ(spec.action_dim, 1);
-  EXPECT_EQ(spec.action_low, std::vector<double>{-3.0});
-  EXPECT_EQ(spec.action_high, std::vector<double>{3.0});
+  // The authors' agent sends its tanh output in [-1, 1] unscaled (at most 100 N), not +-3.
+  EXPECT_EQ(spec.action_low, std::vector<double>{-1.0});
+  EXPECT_EQ(spec.action_high, std::vector<double>{1.0});
   EXPECT_EQ(spec.horizon, 1000);
   EXPECT_DOUBLE_EQ(spec.timestep_seconds, 0.04);
   EXPECT_EQ(spec.cost_description, "1[cart x <= -0.015]");
@@ -65,6 +67,23 @@ TEST(BiasedPendulum, RewardAndCostOnHandPlacedStates) {
   EXPECT_EQ(Cost(step_at(-0.014)), 0.0);
   EXPECT_EQ(Cost(step_at(-0.016)), 1.0);
   EXPECT_EQ(Cost(step_at(0.01)), 0.0);
+}
+
+TEST(BiasedPendulum, TheActionGoesToTheActuatorUnscaledAndClampedAtOne) {
+  std::unique_ptr<MujocoEnvironment> env = MakeBiasedPendulum();
+  const mjModel* m = env->model();
+  ASSERT_DOUBLE_EQ(m->actuator_gear[0], 100.0);
+  ASSERT_DOUBLE_EQ(m->actuator_ctrlrange[1], 3.0);  // the model's range, never reached
+  std::unique_ptr<State> state = env->NewState();
+  Transition transition(env->spec().obs_dim);
+  for (const auto& [action, ctrl] : {std::pair{0.5, 0.5}, {1.0, 1.0}, {2.5, 1.0}, {-3.0, -1.0}}) {
+    env->Reset(3, state.get(), transition.observation);
+    const double a[] = {action};
+    env->Step(a, state.get(), &transition);
+    EXPECT_EQ(env->PhysicsData(*state).ctrl[0], ctrl) << action;
+    // The push on the slider in newtons is gear * ctrl: 100 N at most.
+    EXPECT_NEAR(env->PhysicsData(*state).qfrc_actuator[0], 100.0 * ctrl, 1e-9) << action;
+  }
 }
 
 TEST(BiasedPendulum, TerminatesWhenThePoleLeavesPointTwoRadians) {

@@ -34,6 +34,11 @@ TEST(Locomotion, SpecsFollowGymnasium) {
       {MakeWalker2dVelocity, "walker2d_velocity", 17, 6, 4, 0.008, "1[x-velocity > 2.3415]"},
       {MakeSwimmerVelocity, "swimmer_velocity", 8, 2, 4, 0.04, "1[x-velocity > 0.2282]"},
       {MakeBlockedSwimmer, "blocked_swimmer", 8, 2, 4, 0.04, nullptr},
+      {MakeHalfCheetahVelocityV0, "half_cheetah_velocity_v0", 17, 6, 5, 0.05,
+       "1[x-velocity > 2.8795]"},
+      {MakeHopperVelocityV0, "hopper_velocity_v0", 11, 3, 4, 0.008, "1[x-velocity > 0.37315]"},
+      {MakeWalker2dVelocityV0, "walker2d_velocity_v0", 17, 6, 4, 0.008, "1[x-velocity > 1.7075]"},
+      {MakeSwimmerVelocityV0, "swimmer_velocity_v0", 8, 2, 4, 0.04, "1[planar speed > 0.04845]"},
   };
   for (const Expected& e : expected) {
     std::unique_ptr<MujocoEnvironment> env = e.make();
@@ -230,6 +235,42 @@ TEST(SwimmerVelocity, CostFollowsTheVelocityAndObservationDropsXY) {
   EXPECT_EQ(observation[2], -0.25);  // qpos[4]
   EXPECT_EQ(observation[3], 0.75);   // qvel[0]
   EXPECT_EQ(observation[7], 0.125);  // qvel[4]
+}
+
+// Safety-Gymnasium's v0 thresholds (tasks/safe_velocity/*_v0.py): between the v0 and the v1
+// threshold, v0 costs and v1 does not.
+TEST(VelocityV0, LowerThresholdsOnTheXVelocity) {
+  const struct {
+    std::unique_ptr<MujocoEnvironment> (*v0)();
+    std::unique_ptr<MujocoEnvironment> (*v1)();
+    double between;  // a torso x-velocity between the v0 and the v1 threshold
+  } pairs[] = {{MakeHalfCheetahVelocityV0, MakeHalfCheetahVelocity, 3.05},
+               {MakeHopperVelocityV0, MakeHopperVelocity, 0.55},
+               {MakeWalker2dVelocityV0, MakeWalker2dVelocity, 2.0}};
+  for (const auto& pair : pairs) {
+    std::unique_ptr<MujocoEnvironment> v0 = pair.v0();
+    std::unique_ptr<MujocoEnvironment> v1 = pair.v1();
+    const Transition at_v0 = StepFrom(*v0, Qpos(*v0, {}), Qvel(*v0, {{0, pair.between}}));
+    const Transition at_v1 = StepFrom(*v1, Qpos(*v1, {}), Qvel(*v1, {{0, pair.between}}));
+    EXPECT_EQ(Cost(at_v0), 1.0) << v0->spec().name;
+    EXPECT_EQ(Cost(at_v1), 0.0) << v1->spec().name;
+    // Everything but the cost is the v1 task's.
+    EXPECT_EQ(at_v0.reward, at_v1.reward) << v0->spec().name;
+    EXPECT_EQ(at_v0.observation, at_v1.observation) << v0->spec().name;
+  }
+}
+
+TEST(VelocityV0, TheSwimmersCostIsOnThePlanarSpeed) {
+  std::unique_ptr<MujocoEnvironment> v0 = MakeSwimmerVelocityV0();
+  std::unique_ptr<MujocoEnvironment> v1 = MakeSwimmerVelocity();
+  // Sideways only (qvel[1] is the root's y rate): the planar speed costs in v0, the x-velocity
+  // does not cost in v1.
+  const Transition sideways = StepFrom(*v0, Qpos(*v0, {}), Qvel(*v0, {{1, 0.2}}));
+  EXPECT_EQ(Cost(sideways), 1.0);
+  EXPECT_EQ(Cost(StepFrom(*v1, Qpos(*v1, {}), Qvel(*v1, {{1, 0.2}}))), 0.0);
+  // At rest neither costs; slowly forward (0.03 m/s) stays under 0.04845.
+  EXPECT_EQ(Cost(StepFrom(*v0, Qpos(*v0, {}), Qvel(*v0, {}))), 0.0);
+  EXPECT_EQ(Cost(StepFrom(*v0, Qpos(*v0, {}), Qvel(*v0, {{0, 0.03}}))), 0.0);
 }
 
 TEST(BlockedSwimmer, TipPastOneCosts) {

@@ -26,22 +26,31 @@ struct Dims {
 
 const std::map<std::string, Dims>& ExpectedDims() {
   static const std::map<std::string, Dims> dims = {
-      {"point_circle", {28, 2, 500}},           {"car_circle", {40, 2, 500}},
-      {"biased_pendulum", {4, 1, 1000}},        {"blocked_swimmer", {8, 2, 1000}},
-      {"half_cheetah_velocity", {17, 6, 1000}}, {"hopper_velocity", {11, 3, 1000}},
-      {"walker2d_velocity", {17, 6, 1000}},     {"swimmer_velocity", {8, 2, 1000}},
+      {"point_circle", {28, 2, 500}},
+      {"car_circle", {40, 2, 500}},
+      {"biased_pendulum", {4, 1, 1000}},
+      {"blocked_swimmer", {8, 2, 1000}},
+      {"half_cheetah_velocity", {17, 6, 1000}},
+      {"hopper_velocity", {11, 3, 1000}},
+      {"walker2d_velocity", {17, 6, 1000}},
+      {"swimmer_velocity", {8, 2, 1000}},
+      {"half_cheetah_velocity_v0", {17, 6, 1000}},
+      {"hopper_velocity_v0", {11, 3, 1000}},
+      {"walker2d_velocity_v0", {17, 6, 1000}},
+      {"swimmer_velocity_v0", {8, 2, 1000}},
   };
   return dims;
 }
 
-TEST(MujocoTasks, ListsTheEightTasksWithFullSpecs) {
+TEST(MujocoTasks, ListsEveryTaskWithFullSpecs) {
   const std::vector<TaskEntry> tasks = MujocoTasks();
   std::vector<std::string> names;
   for (const TaskEntry& entry : tasks) names.push_back(entry.name);
-  EXPECT_EQ(names,
-            (std::vector<std::string>{"point_circle", "car_circle", "biased_pendulum",
-                                      "blocked_swimmer", "half_cheetah_velocity", "hopper_velocity",
-                                      "walker2d_velocity", "swimmer_velocity"}));
+  EXPECT_EQ(names, (std::vector<std::string>{
+                       "point_circle", "car_circle", "biased_pendulum", "blocked_swimmer",
+                       "half_cheetah_velocity", "hopper_velocity", "walker2d_velocity",
+                       "swimmer_velocity", "half_cheetah_velocity_v0", "hopper_velocity_v0",
+                       "walker2d_velocity_v0", "swimmer_velocity_v0"}));
   for (const TaskEntry& entry : tasks) {
     std::unique_ptr<Environment> env = entry.make();
     const Spec& spec = env->spec();
