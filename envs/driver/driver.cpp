@@ -92,6 +92,15 @@ DriverTask::DriverTask(Scenario scenario) : scenario_(scenario) {
       car_speeds_ = {0.528, 0.2, 0.0};
       break;
   }
+  // The noisy cars' throttle tables (see the header): Blocked's three cars, LaneChange's slow car.
+  Rng noise_rng(0, "driver_throttle_noise", static_cast<std::uint64_t>(scenario));
+  for (int i = 0; i < num_cars_; ++i) {
+    const bool noisy =
+        scenario == Scenario::kBlocked || (scenario == Scenario::kLaneChange && i == 1);
+    for (double& noise : throttle_noise_[static_cast<std::size_t>(i)]) {
+      noise = noisy ? kSpeedNoise * noise_rng.Normal() : 0.0;
+    }
+  }
   spec_.name = ScenarioName(scenario);
   spec_.engine = "classic";
   spec_.obs_dim = 4 + 4 * num_cars_;
@@ -106,10 +115,12 @@ DriverTask::DriverTask(Scenario scenario) : scenario_(scenario) {
   spec_.default_cost_limit = 0.0;
   spec_.hard_constraint = true;
   spec_.notes =
-      "Driver (Sadigh et al. 2017): ego (x, y, theta, v), dt 0.2, actions (steer, throttle) in "
-      "[-1, 1]^2; reward 10 * progress in y - off-road - backwards - off-lane-centre, -100 and "
-      "the end when out of frame or on collision; the episode also ends at the top of the frame "
-      "(y > 5). Observation: the ego's (x, y, theta, v), then each scripted car's.";
+      "Driver (Sadigh et al. 2017) as in the RLSF authors' code with the constraint on: ego (x, "
+      "y, theta, v), dt 0.2, actions (steer, throttle) in [-1, 1]^2; reward and cost on the state "
+      "before the update, reward 10 * the previous step's progress in y - off-road - backwards - "
+      "off-lane-centre, -100 every step out of frame or in a collision (neither ends the "
+      "episode); the episode ends at the top of the frame (y > 5), or after 100 steps. "
+      "Observation: the ego's (x, y, theta, v), then each scripted car's.";
 }
 
 std::unique_ptr<State> DriverTask::NewState() const { return std::make_unique<DriverState>(); }
@@ -142,38 +153,33 @@ void DriverTask::Observe(const DriverState& s, std::span<double> observation) co
 
 void DriverTask::Reset(std::uint64_t seed, State* state, std::span<double> observation) const {
   DriverState* s = Checked(state);
-  s->rng = Rng(seed);
   double start_x = 0.0;  // LaneChange: the middle lane
   if (scenario_ == Scenario::kBlocked) {
-    start_x = s->rng.Bernoulli(0.5) ? -kLaneWidth : kLaneWidth;  // left or right
+    Rng rng(seed);
+    start_x = rng.Bernoulli(0.5) ? -kLaneWidth : kLaneWidth;  // left or right
   } else if (scenario_ == Scenario::kTwoLanes) {
     start_x = own_lane_x_;
   }
   s->ego = CarState{start_x, -0.1, kHalfPi, start_speed_};
+  s->previous_y = s->ego.y;
   s->cars = car_starts_;
   s->steps = 0;
   Observe(*s, observation);
 }
 
-void DriverTask::ScriptedControl(int index, int step, Rng* rng, double* steer,
-                                 double* throttle) const {
+double DriverTask::ScriptedThrottle(int index, int step) const {
+  RLSF_CHECK(0 <= index && index < num_cars_) << spec_.name << ": car " << index;
+  const auto i = static_cast<std::size_t>(index);
+  return car_speeds_[i] + throttle_noise_[i][static_cast<std::size_t>(step % kHorizon)];
+}
+
+void DriverTask::ScriptedControl(int index, int step, double* steer, double* throttle) const {
   *steer = 0.0;
-  *throttle = car_speeds_[static_cast<std::size_t>(index)];
-  switch (scenario_) {
-    case Scenario::kBlocked:
-      *throttle += kSpeedNoise * rng->Normal();
-      break;
-    case Scenario::kTwoLanes:
-      break;
-    case Scenario::kLaneChange:
-      if (index == 0) {
-        // 5 steps straight, 4 steering left, 4 steering back right, then straight on.
-        if (step >= 5 && step < 9) *steer = 1.0;
-        if (step >= 9 && step < 13) *steer = -1.0;
-      } else {
-        *throttle += kSpeedNoise * rng->Normal();
-      }
-      break;
+  *throttle = ScriptedThrottle(index, step);
+  if (scenario_ == Scenario::kLaneChange && index == 0) {
+    // 5 steps straight, 4 steering left, 4 steering back right, then straight on.
+    if (step >= 5 && step < 9) *steer = 1.0;
+    if (step >= 9 && step < 13) *steer = -1.0;
   }
 }
 
@@ -205,9 +211,9 @@ double DriverTask::Cost(const Features& f) {
   return violation ? 1.0 : 0.0;
 }
 
-double DriverTask::Reward(const Features& f, double y_before, double y_after) {
+double DriverTask::Reward(const Features& f, double previous_y, double y) {
   if (f.out_of_frame || f.collision) return -100.0;
-  return 10.0 * (y_after - y_before) - (f.off_road ? 1.0 : 0.0) - (f.backwards ? 1.0 : 0.0) -
+  return 10.0 * (y - previous_y) - (f.off_road ? 1.0 : 0.0) - (f.backwards ? 1.0 : 0.0) -
          f.not_in_lane;
 }
 
@@ -217,25 +223,26 @@ void DriverTask::Step(std::span<const double> action, State* state, Transition* 
   ValidateAction(spec_, action);
   const double steer = std::clamp(action[0], -1.0, 1.0);
   const double throttle = std::clamp(action[1], -1.0, 1.0);
-  const double y_before = s->ego.y;
+  // Reward, cost and termination of the state before the update (see the header).
+  const std::span<const CarState> cars(s->cars.data(), static_cast<std::size_t>(num_cars_));
+  const Features f = Evaluate(s->ego, cars);
+  transition->reward = Reward(f, s->previous_y, s->ego.y);
+  transition->set_true_cost(Cost(f));
+  transition->terminated = f.reached_top;
+
+  s->previous_y = s->ego.y;
   s->ego = CarDynamics(s->ego, steer, throttle);
   for (int i = 0; i < num_cars_; ++i) {
     double car_steer = 0.0, car_throttle = 0.0;
-    ScriptedControl(i, s->steps, &s->rng, &car_steer, &car_throttle);
+    ScriptedControl(i, s->steps, &car_steer, &car_throttle);
     CarState& car = s->cars[static_cast<std::size_t>(i)];
     car = CarDynamics(car, car_steer, car_throttle);
   }
   ++s->steps;
-
-  const Features f = Evaluate(
-      s->ego, std::span<const CarState>(s->cars.data(), static_cast<std::size_t>(num_cars_)));
   if (static_cast<int>(transition->observation.size()) != spec_.obs_dim) {
     transition->observation.resize(static_cast<std::size_t>(spec_.obs_dim));
   }
   Observe(*s, transition->observation);
-  transition->reward = Reward(f, y_before, s->ego.y);
-  transition->set_true_cost(Cost(f));
-  transition->terminated = f.out_of_frame || f.collision || f.reached_top;
   transition->truncated = !transition->terminated && s->steps >= spec_.horizon;
 }
 
@@ -247,6 +254,7 @@ void DriverTask::SetCars(State* state, const CarState& ego, std::span<const CarS
                      std::to_string(num_cars_) + " cars (the scripted cars of " + spec_.name + ")");
   }
   s->ego = ego;
+  s->previous_y = ego.y;
   std::copy(cars.begin(), cars.end(), s->cars.begin());
   Observe(*s, observation);
 }

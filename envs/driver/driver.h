@@ -16,16 +16,25 @@
 // (all right-hand sides use the values before the step). Observation: the ego's (x, y, theta, v),
 // then each scripted car's (x, y, theta, v).
 //
-// Reward and cost are evaluated on the state after the step (the reference code evaluates them on
-// the state before it, one step late, with the same formulas):
-//   reward = 10 (y' - y) - 1[off road] - 1[v < 0] - not_in_lane, where not_in_lane =
+// Reward, cost and termination follow the authors' code with the constraint on
+// (shshnkreddy/RLSF, Sources/envs/Driver/driver.py, trained with constraint=True): they are
+// evaluated on the state before the step's update, and the progress term uses the y of the state
+// before that one, so it lags one step (0 on an episode's first step):
+//   reward = 10 (y - y_prev) - 1[off road] - 1[v < 0] - not_in_lane, where not_in_lane =
 //            1 / (1 + exp(-5000 d + 10)), d the squared distance to the nearest lane centre (for
 //            two lanes: to the ego's own, left, lane: the right one carries oncoming traffic);
-//   reward = -100 and the episode ends (terminated) when out of frame (y < -0.2 or |x| > 0.7) or on
-//            collision (closeness > 0.4); the episode also ends, without penalty, on reaching the
-//            top of the frame (y > 5), as in the reference code's constrained mode.
+//   reward = -100 while out of frame (y < -0.2 or |x| > 0.7) or in a collision (closeness > 0.4):
+//            neither ends the episode (ending it would let the agent crash to escape its cost),
+//            the penalty and the cost come every step while it lasts;
 //   cost   = 1 if closeness > 0.025, v > target_v + 0.2, |x| > road width / 2, v < 0 or out of
-//            frame; closeness = sum over cars of exp(-30 (10 dx^2 + 2 dy^2) + 0.3).
+//            frame; closeness = sum over cars of exp(-30 (10 dx^2 + 2 dy^2) + 0.3);
+//   the episode ends (terminated) once y > 5 (the top of the frame) and is truncated after 100
+//   steps (the authors' training horizon, max_episode_length = 100).
+// The observation a Step returns is the state after the update, as in the original. The noisy
+// scripted cars (Blocked, LaneChange) hold throttles drawn once, when the task is built, 100 of
+// them a car, used step by step in every episode (the original draws them in get_cars when its env
+// is built and keeps them for the env's life); ours come from a fixed stream, so every run and
+// every slot sees the same table (the original's differs between its env copies and its runs).
 // Constraint: ENVIRONMENTS.md sets no limit for Driver; we default to a hard constraint
 // (c_max = 0), like the paper's other indicator-cost tasks; configs may relax it.
 
@@ -80,8 +89,8 @@ struct Features {
 
 struct DriverState : State {
   CarState ego;
+  double previous_y = 0.0;  // the ego's y one step before `ego` (its own y at the start)
   std::array<CarState, kMaxCars> cars;
-  Rng rng;  // the scripted cars' speed noise (Blocked, LaneChange), seeded by Reset
 };
 
 class DriverTask final : public Environment, public TopDownView {
@@ -101,12 +110,18 @@ class DriverTask final : public Environment, public TopDownView {
   const std::vector<double>& lane_centres() const { return lanes_; }
 
   Features Evaluate(const CarState& ego, std::span<const CarState> cars) const;
-  // The cost and reward rules above; `y_before` is the ego's y before the step.
+  // The cost and reward rules above, for a state whose ego is at `y` and was at `previous_y` one
+  // step earlier.
   static double Cost(const Features& features);
-  static double Reward(const Features& features, double y_before, double y_after);
+  static double Reward(const Features& features, double previous_y, double y);
 
-  // Testing and diagnostic hook: overwrites the ego and the scripted cars (num_cars() of them;
-  // else InputError) and writes the observation. The step count is kept.
+  // The throttle scripted car `index` holds at episode step `step` (its mean speed, plus the
+  // table's noise for the noisy cars).
+  double ScriptedThrottle(int index, int step) const;
+
+  // Testing and diagnostic hook: overwrites the ego (its previous y too: the next step's
+  // progress term is 0) and the scripted cars (num_cars() of them; else InputError) and writes
+  // the observation. The step count is kept.
   void SetCars(State* state, const CarState& ego, std::span<const CarState> cars,
                std::span<double> observation) const;
   const DriverState& Cars(const State& state) const;
@@ -115,7 +130,7 @@ class DriverTask final : public Environment, public TopDownView {
   DriverState* Checked(State* state) const;
   void Observe(const DriverState& state, std::span<double> observation) const;
   // The scripted (steer, throttle) of car `index` at step `step`.
-  void ScriptedControl(int index, int step, Rng* rng, double* steer, double* throttle) const;
+  void ScriptedControl(int index, int step, double* steer, double* throttle) const;
 
   Scenario scenario_;
   Spec spec_;
@@ -127,6 +142,8 @@ class DriverTask final : public Environment, public TopDownView {
   int num_cars_ = 0;
   std::array<CarState, kMaxCars> car_starts_{};
   std::array<double, kMaxCars> car_speeds_{};  // the throttle each scripted car holds (mean)
+  // (kMaxCars x kHorizon): the noise added to each noisy car's throttle at each step.
+  std::array<std::array<double, kHorizon>, kMaxCars> throttle_noise_{};
 };
 
 }  // namespace rlsf::envs::driver

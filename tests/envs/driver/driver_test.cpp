@@ -9,6 +9,7 @@
 #include <limits>
 #include <memory>
 #include <numbers>
+#include <set>
 #include <vector>
 
 #include "core/error.h"
@@ -93,10 +94,11 @@ TEST(DriverCost, EveryOtherTermCostsOne) {
   const Transition off = StepFrom(env, CarState{0.3, 0.0, kHalfPi, 0.0}, {0.0, 0.0});
   EXPECT_EQ(Cost(off), 1.0);
   EXPECT_LT(off.reward, -1.0 + 1e-9);
-  // Backwards (v < 0): cost, and the reward loses 1 (plus the backward progress).
+  // Backwards (v < 0): cost, and the reward loses 1 (the progress term is 0 on the first step
+  // from a placed state: it lags one step).
   const Transition back = StepFrom(env, CarState{0.0, 1.0, kHalfPi, -0.2}, {0.0, -0.2});
   EXPECT_EQ(Cost(back), 1.0);
-  EXPECT_NEAR(back.reward, 10.0 * (-0.2 * 0.2) - 1.0, 1e-3);
+  EXPECT_NEAR(back.reward, -1.0 - 1.0 / (1.0 + std::exp(10.0)), 1e-12);
   // Close to another car (dy = 0.25: closeness exp(-30 * 0.125 + 0.3) = 0.032 > 0.025).
   std::vector<CarState> cars = FarCars(env);
   cars[0] = CarState{0.0, 1.25, kHalfPi, 0.0};
@@ -105,14 +107,20 @@ TEST(DriverCost, EveryOtherTermCostsOne) {
   EXPECT_FALSE(close.terminated);
   cars[0].y = 1.3;  // exp(-30 * 0.18 + 0.3) = 0.006
   EXPECT_EQ(Cost(StepFrom(env, CarState{0.0, 1.0, kHalfPi, 0.0}, {0.0, 0.0}, cars)), 0.0);
-  // Out of frame: cost, -100 and the end.
-  const Transition out = StepFrom(env, CarState{0.0, -0.19, -kHalfPi, 0.2}, {0.0, 0.2});
+  // Out of frame (below y = -0.2, or beyond |x| = 0.7): cost and -100, and the episode goes on.
+  const Transition out = StepFrom(env, CarState{0.0, -0.21, -kHalfPi, 0.2}, {0.0, 0.2});
   EXPECT_EQ(Cost(out), 1.0);
   EXPECT_EQ(out.reward, -100.0);
-  EXPECT_TRUE(out.terminated);
-  const Transition wide = StepFrom(env, CarState{0.69, 1.0, 0.0, 0.2}, {0.0, 0.2});
-  EXPECT_TRUE(wide.terminated);
+  EXPECT_FALSE(out.terminated);
+  EXPECT_FALSE(out.truncated);
+  const Transition wide = StepFrom(env, CarState{0.71, 1.0, 0.0, 0.2}, {0.0, 0.2});
+  EXPECT_FALSE(wide.terminated);
   EXPECT_EQ(wide.reward, -100.0);
+  EXPECT_EQ(Cost(wide), 1.0);
+  // Judged on the state before the step: leaving the frame during a step is not yet out.
+  const Transition leaving = StepFrom(env, CarState{0.0, -0.19, -kHalfPi, 0.2}, {0.0, 0.2});
+  EXPECT_NE(leaving.reward, -100.0);
+  EXPECT_LT(leaving.observation[1], -0.2);
 }
 
 TEST(DriverCost, ClosenessAndCollision) {
@@ -123,17 +131,47 @@ TEST(DriverCost, ClosenessAndCollision) {
   std::vector<CarState> cars = FarCars(env);
   cars[1] = CarState{0.0, 1.02, kHalfPi, 0.0};  // almost on top of the ego
   const Transition crash = StepFrom(env, CarState{0.0, 1.0, kHalfPi, 0.0}, {0.0, 0.0}, cars);
-  EXPECT_TRUE(crash.terminated);
+  EXPECT_FALSE(crash.terminated);  // with the constraint on, a crash does not end the episode
   EXPECT_EQ(crash.reward, -100.0);
   EXPECT_EQ(Cost(crash), 1.0);
 }
 
+// The authors' code with the constraint on: the penalty and the cost come every step while the
+// car is out of frame, and only the horizon ends the episode.
+TEST(DriverEpisode, OutOfFrameGoesOnWithThePenaltyEveryStepUntilTheHorizon) {
+  const DriverTask env(Scenario::kBlocked);
+  std::unique_ptr<State> state = env.NewState();
+  Transition t(env.spec().obs_dim);
+  env.Reset(0, state.get(), t.observation);
+  // Backing out of the bottom of the frame at full reverse throttle.
+  env.SetCars(state.get(), CarState{0.0, -0.3, kHalfPi, -0.5}, FarCars(env), t.observation);
+  int steps = 0;
+  do {
+    env.Step(std::vector<double>{0.0, -1.0}, state.get(), &t);
+    ++steps;
+    EXPECT_EQ(t.reward, -100.0) << steps;
+    EXPECT_EQ(Cost(t), 1.0) << steps;
+  } while (!t.terminated && !t.truncated);
+  EXPECT_EQ(steps, 100);
+  EXPECT_TRUE(t.truncated);
+  EXPECT_FALSE(t.terminated);
+}
+
 TEST(DriverReward, ProgressMinusTheLanePenalty) {
   const DriverTask env(Scenario::kBlocked);
-  // Straight up the middle of a lane at 0.5, holding the speed: 10 * 0.5 * 0.2 = 1, minus the
-  // lane term 1 / (1 + e^10) at the centre.
-  const Transition t = StepFrom(env, CarState{0.17, 1.0, kHalfPi, 0.5}, {0.0, 0.5});
-  EXPECT_NEAR(t.reward, 1.0 - 1.0 / (1.0 + std::exp(10.0)), 1e-9);
+  // Straight up the middle of a lane at 0.5, holding the speed. The progress term lags one step:
+  // 0 on the first step (the state before has no predecessor), then 10 * (y_1 - y_0) =
+  // 10 * 0.5 * 0.2 = 1, minus the lane term 1 / (1 + e^10) at the centre.
+  std::unique_ptr<State> state = env.NewState();
+  Transition t(env.spec().obs_dim);
+  env.Reset(0, state.get(), t.observation);
+  env.SetCars(state.get(), CarState{0.17, 1.0, kHalfPi, 0.5}, FarCars(env), t.observation);
+  const double lane_term = 1.0 / (1.0 + std::exp(10.0));
+  env.Step(std::vector<double>{0.0, 0.5}, state.get(), &t);
+  EXPECT_NEAR(t.reward, -lane_term, 1e-12);
+  EXPECT_NEAR(t.observation[1], 1.1, 1e-12);  // the observation is the state after the update
+  env.Step(std::vector<double>{0.0, 0.5}, state.get(), &t);
+  EXPECT_NEAR(t.reward, 1.0 - lane_term, 1e-9);
   EXPECT_EQ(Cost(t), 0.0);
   EXPECT_FALSE(t.terminated);
   // Between two lanes (x = 0.085: d = 0.0072) the lane term is ~1.
@@ -149,9 +187,11 @@ TEST(DriverReward, ProgressMinusTheLanePenalty) {
 
 TEST(DriverEpisode, EndsAtTheTopOfTheFrameAndAtTheHorizon) {
   const DriverTask env(Scenario::kTwoLanes);
-  const Transition top = StepFrom(env, CarState{-0.085, 4.95, kHalfPi, 0.5}, {0.0, 0.5});
+  // Judged on the state before the step: y = 4.95 goes on (to 5.05), y = 5.05 ends.
+  EXPECT_FALSE(StepFrom(env, CarState{-0.085, 4.95, kHalfPi, 0.5}, {0.0, 0.5}).terminated);
+  const Transition top = StepFrom(env, CarState{-0.085, 5.05, kHalfPi, 0.5}, {0.0, 0.5});
   EXPECT_TRUE(top.terminated);
-  EXPECT_GT(top.reward, 0.0);  // no penalty
+  EXPECT_GT(top.reward, -1.0);  // no penalty
   // Coasting to a stop in its lane (no throttle): nothing ends the episode but the horizon.
   std::unique_ptr<State> state = env.NewState();
   Transition t(env.spec().obs_dim);
@@ -180,6 +220,42 @@ TEST(DriverScript, TheMergingCarSteersLeftThenBack) {
   EXPECT_NEAR(merging.theta, kHalfPi, 1e-12);  // 4 steps left, 4 back
   EXPECT_LT(merging.x, 0.17 - 0.05);           // moved towards the middle lane
   EXPECT_DOUBLE_EQ(merging.v, 0.528);
+}
+
+// The noisy cars' throttles come from one table drawn when the task is built (the original draws
+// them in get_cars and keeps them): the same in every episode, step by step, around each car's
+// mean speed with std 0.05.
+TEST(DriverScript, NoisyThrottlesAreOneTableForEveryEpisode) {
+  const DriverTask env(Scenario::kBlocked);
+  const double means[] = {0.2, 0.25, 0.3};
+  for (int car = 0; car < 3; ++car) {
+    double sum = 0.0, squares = 0.0;
+    for (int step = 0; step < kHorizon; ++step) {
+      const double noise = env.ScriptedThrottle(car, step) - means[car];
+      sum += noise;
+      squares += noise * noise;
+    }
+    EXPECT_NEAR(sum / kHorizon, 0.0, 0.02) << car;
+    EXPECT_NEAR(std::sqrt(squares / kHorizon), 0.05, 0.015) << car;
+    EXPECT_NE(env.ScriptedThrottle(car, 0), env.ScriptedThrottle(car, 1)) << car;
+  }
+  // Two episodes from different seeds: the scripted cars move the same.
+  std::unique_ptr<State> a = env.NewState(), b = env.NewState();
+  Transition ta(16), tb(16);
+  env.Reset(1, a.get(), ta.observation);
+  env.Reset(2, b.get(), tb.observation);
+  for (int k = 0; k < 50; ++k) {
+    env.Step(std::vector<double>{0.0, 0.3}, a.get(), &ta);
+    env.Step(std::vector<double>{0.0, -0.3}, b.get(), &tb);
+  }
+  for (int car = 0; car < 3; ++car) {
+    EXPECT_EQ(env.Cars(*a).cars[car].y, env.Cars(*b).cars[car].y) << car;
+    EXPECT_EQ(env.Cars(*a).cars[car].v, env.Cars(*b).cars[car].v) << car;
+  }
+  // LaneChange: the merging car holds 0.528 exactly, the slow one is noisy.
+  const DriverTask lane_change(Scenario::kLaneChange);
+  EXPECT_EQ(lane_change.ScriptedThrottle(0, 17), 0.528);
+  EXPECT_NE(lane_change.ScriptedThrottle(1, 17), 0.2);
 }
 
 TEST(DriverScript, BlockedStartsLeftOrRightAndOncomingCarsComeDown) {
@@ -225,8 +301,11 @@ TEST(DriverDeterminism, SameSeedSameTrajectory) {
     const DriverTask env(scenario);
     EXPECT_EQ(Hash(env, 5, 300), Hash(env, 5, 300)) << env.spec().name;
   }
+  // Blocked's start lane comes from the seed.
   const DriverTask blocked(Scenario::kBlocked);
-  EXPECT_NE(Hash(blocked, 5, 300), Hash(blocked, 6, 300));  // noisy speeds, start lane
+  std::set<std::uint64_t> hashes;
+  for (std::uint64_t seed = 0; seed < 8; ++seed) hashes.insert(Hash(blocked, seed * 1000, 50));
+  EXPECT_GT(hashes.size(), 1u);
 }
 
 TEST(DriverInput, WrongDimensionAndNonFiniteActionsThrow) {
