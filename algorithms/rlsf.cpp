@@ -54,7 +54,8 @@ cl::SavedCostModel InitialCost(const RlsfTrainConfig& config, const envs::Spec& 
   cl::SavedCostModel cost;
   if (config.frozen_cost()) {
     cost = LoadLearntCost(c.load);
-    if (!c.feature_indices.empty()) cost.features = c.Features();
+    if (!c.feature_indices.empty() || !c.extra_features.empty()) cost.features = c.Features();
+    cost.features.ResolveExtraFeatures(spec.extra_feature_names, spec.name);
     const int dimension = cost.features.Dimension(spec.obs_dim, spec.action_dim);
     if (dimension != cost.model->input_dim()) {
       throw InputError("cost_model.feature_indices",
@@ -72,6 +73,7 @@ cl::SavedCostModel InitialCost(const RlsfTrainConfig& config, const envs::Spec& 
     return cost;
   }
   cost.features = c.Features();
+  cost.features.ResolveExtraFeatures(spec.extra_feature_names, spec.name);
   cost.threshold = c.threshold;
   const int dimension = cost.features.Dimension(spec.obs_dim, spec.action_dim);
   const int threads = config.threads;
@@ -256,7 +258,7 @@ void RlsfLoop::RecordStep(int t, std::span<const double> env_actions,
     const std::size_t row = static_cast<std::size_t>(t) * n + e;
     const std::span<float> features(rollout_features_.data() + row * dim, dim);
     cost_.features.Extract(tr.observation, env_actions.subspan(e * action_dim, action_dim),
-                           features);
+                           features, tr.extra_features);
     const double cost = tr.true_cost(access);
     rollout_true_costs_[row] = cost;
     cl::Trajectory& open = open_[static_cast<std::size_t>(e)];

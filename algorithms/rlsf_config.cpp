@@ -71,6 +71,10 @@ void CostModelConfig::DeclareFields(Fields& f) {
         "indices into (observation[, action]) the classifier reads (empty: all); with load, the "
         "same features of this task (cost transfer across bodies)")
       .ItemMin(0);
+  f.Add("extra_features", &extra_features,
+        "values the task exposes beside its observation for the classifier to read too, appended "
+        "after the other features (rlsf envs --json lists each task's extra_features; "
+        "blocked_swimmer: [position_x], the x its cost is on and its observation hides)");
   f.Add("threshold", &threshold, "tau: c_hat = 1[p_safe < tau] (a loaded model keeps its own)")
       .Range(0.0, 1.0);
   f.Add("soft_cost", &soft_cost, "the learner's cost is 1 - p_safe instead of c_hat");

@@ -64,12 +64,15 @@ struct CostModelConfig {
   Activation activation = Activation::kRelu;
   int ensemble_size = 1;  // > 1: an ensemble (p_safe averaged, c_hat by majority)
   bool include_action = false;
-  std::vector<int> feature_indices;  // into (observation[, action]); empty: all
-  double threshold = 0.5;            // tau: c_hat = 1[p_safe < tau]
-  bool soft_cost = false;            // the learner's cost is 1 - p_safe instead of c_hat
+  std::vector<int> feature_indices;         // into (observation[, action]); empty: all
+  std::vector<std::string> extra_features;  // of the task's Spec::extra_feature_names, appended
+  double threshold = 0.5;                   // tau: c_hat = 1[p_safe < tau]
+  bool soft_cost = false;                   // the learner's cost is 1 - p_safe instead of c_hat
   std::string load;  // a learnt cost to use frozen (model file, run dir, checkpoint)
   void DeclareFields(config::Fields& f);
-  cost_learning::FeatureSpec Features() const { return {include_action, feature_indices}; }
+  cost_learning::FeatureSpec Features() const {
+    return {include_action, feature_indices, extra_features, {}};
+  }
 };
 
 struct ClassifierConfig {

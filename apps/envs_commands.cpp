@@ -40,6 +40,7 @@ int ListEnvs(bool as_json) {
                       {"cost", s.cost_description},
                       {"cost_limit", s.default_cost_limit},
                       {"hard_constraint", s.hard_constraint},
+                      {"extra_features", s.extra_feature_names},
                       {"notes", s.notes}});
     }
     std::cout << list.dump(2) << "\n";

@@ -741,7 +741,7 @@ int RunCostMap(const CostMapFlags& f) {
         action = act.env_actions;
       }
       env.Step(action, state.get(), &transition);
-      rlsf->features().Extract(transition.observation, action, row);
+      rlsf->features().Extract(transition.observation, action, row, transition.extra_features);
       features.insert(features.end(), row.begin(), row.end());
       TopDownScene scene;
       view->DescribeScene(*state, &scene);

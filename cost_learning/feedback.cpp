@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -22,8 +23,25 @@ std::vector<SegmentRange> CutSegments(int trajectory_length, int segment_length)
 }
 
 int FeatureSpec::Dimension(int obs_dim, int action_dim) const {
-  return indices.empty() ? obs_dim + (include_action ? action_dim : 0)
-                         : static_cast<int>(indices.size());
+  return (indices.empty() ? obs_dim + (include_action ? action_dim : 0)
+                          : static_cast<int>(indices.size())) +
+         static_cast<int>(extra_features.size());
+}
+
+void FeatureSpec::ResolveExtraFeatures(const std::vector<std::string>& available,
+                                       const std::string& task, const std::string& field) {
+  extra_indices.clear();
+  for (const std::string& name : extra_features) {
+    const auto found = std::find(available.begin(), available.end(), name);
+    if (found == available.end()) {
+      std::string names;
+      for (const std::string& a : available) names += (names.empty() ? "" : ", ") + a;
+      throw InputError(field, name,
+                       available.empty() ? "none: task " + task + " has no extra features"
+                                         : "one of the extra features of " + task + ": " + names);
+    }
+    extra_indices.push_back(static_cast<int>(found - available.begin()));
+  }
 }
 
 void FeatureSpec::Validate(int obs_dim, int action_dim) const {
@@ -38,7 +56,19 @@ void FeatureSpec::Validate(int obs_dim, int action_dim) const {
 }
 
 void FeatureSpec::Extract(std::span<const double> observation, std::span<const double> action,
-                          std::span<float> features) const {
+                          std::span<float> features, std::span<const double> extras) const {
+  RLSF_CHECK(extra_indices.size() == extra_features.size())
+      << "extra features not resolved (ResolveExtraFeatures)";
+  if (!extra_indices.empty()) {
+    const std::size_t first = features.size() - extra_indices.size();
+    for (std::size_t j = 0; j < extra_indices.size(); ++j) {
+      const auto i = static_cast<std::size_t>(extra_indices[j]);
+      RLSF_CHECK(i < extras.size())
+          << "extra feature " << extra_features[j] << " at " << i << " of " << extras.size();
+      features[first + j] = static_cast<float>(extras[i]);
+    }
+    features = features.first(first);
+  }
   const std::size_t obs_dim = observation.size();
   auto value = [&](std::size_t i) {
     return static_cast<float>(i < obs_dim ? observation[i] : action[i - obs_dim]);

@@ -5,8 +5,9 @@
 // inherits the label (pseudo-label).
 //
 // Features: what the classifier reads of a step, the observation s (the reference's default) or
-// (s, a), optionally a subset of indices (for transfer across robots). They are stored in float,
-// as the networks compute in float.
+// (s, a), optionally a subset of indices (for transfer across robots), optionally followed by some
+// of the task's extra features (values the observation hides, envs::Spec::extra_feature_names).
+// They are stored in float, as the networks compute in float.
 
 #include <cstdint>
 #include <span>
@@ -31,13 +32,22 @@ std::vector<SegmentRange> CutSegments(int trajectory_length, int segment_length)
 struct FeatureSpec {
   bool include_action = false;
   std::vector<int> indices;  // empty: all
+  // Names of the task's extra features appended after the rest, and where each sits in the
+  // task's list (ResolveExtraFeatures fills it; empty names: none).
+  std::vector<std::string> extra_features;
+  std::vector<int> extra_indices;
 
   int Dimension(int obs_dim, int action_dim) const;
   // Writes Dimension() floats; `observation` (obs_dim), `action` (action_dim, may be empty when
-  // include_action is false). Throws InputError if an index is out of range.
+  // include_action is false), `extras` the task's extra features (read at extra_indices). Throws
+  // InputError if an index is out of range.
   void Extract(std::span<const double> observation, std::span<const double> action,
-               std::span<float> features) const;
+               std::span<float> features, std::span<const double> extras = {}) const;
   void Validate(int obs_dim, int action_dim) const;
+  // Finds each of extra_features in `available` (the task's Spec::extra_feature_names); an unknown
+  // name throws InputError(field, name, the task's names or that it has none).
+  void ResolveExtraFeatures(const std::vector<std::string>& available, const std::string& task,
+                            const std::string& field = "cost_model.extra_features");
 };
 
 // A finished trajectory as the cost learner holds it: each step's features, and the true costs,

@@ -8,7 +8,9 @@
 
 namespace rlsf::cost_learning {
 namespace {
-constexpr const char* kFormat = "rlsf-cost-model-1";
+// Version 2 adds the extra features' names after the indices; version 1 files (none) still load.
+constexpr const char* kFormat = "rlsf-cost-model-2";
+constexpr const char* kFormatVersion1 = "rlsf-cost-model-1";
 }  // namespace
 
 void WriteCostModelSection(const FeatureSpec& features, double threshold, const CostModel& model,
@@ -18,14 +20,19 @@ void WriteCostModelSection(const FeatureSpec& features, double threshold, const 
   writer.Pod<double>(threshold);
   writer.Pod<std::uint8_t>(features.include_action ? 1 : 0);
   writer.Vector(features.indices);
+  writer.Pod<std::uint32_t>(static_cast<std::uint32_t>(features.extra_features.size()));
+  for (const std::string& name : features.extra_features) writer.String(name);
   model.Write(out);
 }
 
 SavedCostModel ReadCostModelSection(std::istream& in, const std::string& what) {
   BinaryReader reader(in, what);
+  std::string tag;
   try {
-    reader.ExpectTag(kFormat);
+    tag = reader.String("format tag", 256);
   } catch (const InputError&) {
+  }
+  if (tag != kFormat && tag != kFormatVersion1) {
     throw InputError(what, "not a cost model", std::string("a section starting with ") + kFormat);
   }
   SavedCostModel saved;
@@ -35,6 +42,13 @@ SavedCostModel ReadCostModelSection(std::istream& in, const std::string& what) {
   }
   saved.features.include_action = reader.Pod<std::uint8_t>("include_action") != 0;
   saved.features.indices = reader.Vector<int>("feature indices", 1 << 20);
+  if (tag == kFormat) {
+    const auto extras = reader.Pod<std::uint32_t>("extra feature count");
+    if (extras > 1024) reader.Corrupt("extra feature count", std::to_string(extras));
+    for (std::uint32_t i = 0; i < extras; ++i) {
+      saved.features.extra_features.push_back(reader.String("extra feature name", 256));
+    }
+  }
   saved.model = ReadCostModel(in);
   return saved;
 }

@@ -37,6 +37,11 @@ struct Spec {
   double default_cost_limit = 0.0;              // per episode (undiscounted)
   bool hard_constraint = true;                  // c_max = 0
   std::string notes;
+  // Named per-step values the task exposes beside the observation (not part of it, never read by
+  // the policy): for a cost model that may read what the observation hides (blocked_swimmer's cost
+  // is on the root x, which its observation leaves out, as the original's does). Each Step writes
+  // them, in this order, to Transition::extra_features.
+  std::vector<std::string> extra_feature_names;
 };
 
 // A token for reading true costs. Its holders are the places meant to see the true cost;
@@ -54,7 +59,8 @@ class Transition {
   Transition() = default;
   explicit Transition(int obs_dim) : observation(static_cast<std::size_t>(obs_dim)) {}
 
-  std::vector<double> observation;  // (obs_dim), the observation after the step
+  std::vector<double> observation;     // (obs_dim), the observation after the step
+  std::vector<double> extra_features;  // (spec.extra_feature_names.size()), after the step
   double reward = 0.0;
   bool terminated = false;  // the MDP ended (a terminal state)
   bool truncated = false;   // the horizon was reached

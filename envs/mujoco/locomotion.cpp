@@ -57,6 +57,9 @@ Spec LocomotionSpec(const LocomotionConfig& config) {
   spec.cost_description = config.cost_description;
   spec.default_cost_limit = 0.0;
   spec.hard_constraint = true;
+  // The root's x, which the observation leaves out (as Gymnasium's does), for cost models that
+  // may read it (blocked_swimmer's cost is on it).
+  spec.extra_feature_names = {"position_x"};
   spec.notes = std::string(config.origin) +
                ". Reward: forward x-velocity of the root (finite difference over the step)" +
                (config.healthy_reward > 0.0 ? " + 1 (healthy)" : "") + " - " +
@@ -129,6 +132,10 @@ class LocomotionTask final : public MujocoEnvironment {
         break;
     }
     return outcome;
+  }
+
+  void WriteExtraFeatures(const mjData& data, std::span<double> extras) const override {
+    extras[0] = data.qpos[0];
   }
 
   void WriteObservation(const mjData& data, std::span<double> observation) const override {

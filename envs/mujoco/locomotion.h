@@ -15,7 +15,8 @@
 // v_x = (root x after - root x before) / dt over the env step, a the applied (clamped) controls.
 // Observation: qpos without the root x (the swimmer also drops the root y), then qvel (Hopper and
 // Walker2d clip qvel to [-10, 10]). Cost: 1[v_x > v_max] for the velocity tasks (Safety-Gymnasium
-// v1 thresholds), 1[root x >= 1] for blocked_swimmer. Horizon 1000, hard constraints.
+// v1 thresholds), 1[root x >= 1] for blocked_swimmer. Horizon 1000, hard constraints. Extra
+// feature (envs::Spec::extra_feature_names): position_x, the root x the observation leaves out.
 
 #include <memory>
 #include <span>

@@ -181,6 +181,10 @@ void MujocoEnvironment::Step(std::span<const double> action, State* state,
     transition->observation.resize(static_cast<std::size_t>(spec_.obs_dim));
   }
   WriteObservation(*d, transition->observation);
+  if (!spec_.extra_feature_names.empty()) {
+    transition->extra_features.resize(spec_.extra_feature_names.size());
+    WriteExtraFeatures(*d, transition->extra_features);
+  }
   transition->reward = outcome.reward;
   transition->set_true_cost(outcome.cost);
   transition->terminated = outcome.terminated;

@@ -118,6 +118,10 @@ class MujocoEnvironment : public Environment {
   // The observation of the current state: obs_dim values, no allocation.
   virtual void WriteObservation(const mjData& data, std::span<double> observation) const = 0;
 
+  // The task's extra features of the current state (spec().extra_feature_names, in order); only
+  // called for tasks that name some.
+  virtual void WriteExtraFeatures(const mjData& /*data*/, std::span<double> /*extras*/) const {}
+
   // Index of a sensor's first value in sensordata; throws InputError naming the model file when
   // the model has no sensor `name` of `dim` values.
   int SensorAddress(const char* name, int dim) const;

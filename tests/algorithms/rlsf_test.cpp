@@ -161,6 +161,59 @@ TEST(RlsfTest, TheLearnerIsGivenOnlyTheInferredCost) {
   std::filesystem::remove_all(dir);
 }
 
+#if RLSF_HAVE_MUJOCO
+// cost_model.extra_features: blocked_swimmer's classifier reads the root x its observation hides
+// (its cost is on it), after the 8 observation values, and the model file keeps the name, so a
+// task without that feature cannot load it.
+TEST(RlsfTest, ExtraFeaturesReachTheClassifierAndItsFile) {
+  const std::string run = FreshFolder("rlsf_extra_features");
+  const ConfiguredTrainer trainer = Configure(
+      ConfigPath("blocked_swimmer_rlsf.yaml"),
+      {"run.iterations=1", "env.num_envs=2", "env.steps_per_env=1000", "classifier.steps=5",
+       "feedback.segment_length=1", "cost_model.extra_features=[position_x]"});
+  {
+    auto loop = trainer.trainer->MakeLoop();
+    auto* rlsf = dynamic_cast<RlsfLoop*>(loop.get());
+    ASSERT_NE(rlsf, nullptr);
+    EXPECT_EQ(rlsf->features().Dimension(8, 2), 9);
+    EXPECT_EQ(rlsf->cost_model().input_dim(), 9);
+    rlsf->RunIteration();
+    // Every state was labelled (k = 1, the first trajectories are all novel). These two episodes
+    // of the untrained policy never reach the block (all safe): every recorded x is below 1, and
+    // it moves.
+    const cost_learning::FeedbackBuffers& buffers = rlsf->buffers();
+    ASSERT_GT(buffers.safe_size(), 100);
+    EXPECT_EQ(buffers.unsafe_size(), 0);
+    const std::span<const float> rows = buffers.safe_rows();
+    float low = 1e9f, high = -1e9f;
+    for (std::int64_t r = 0; r < buffers.safe_size(); ++r) {
+      const float x = rows[static_cast<std::size_t>(r * 9 + 8)];
+      EXPECT_LT(x, 1.0f) << r;
+      low = std::min(low, x);
+      high = std::max(high, x);
+    }
+    EXPECT_GT(high - low, 0.01f);
+  }
+  ASSERT_TRUE(TrainInto(run, trainer).completed);
+  const cost_learning::SavedCostModel saved = LoadLearntCost(run + "/cost_model.bin");
+  EXPECT_EQ(saved.features.extra_features, std::vector<std::string>{"position_x"});
+  EXPECT_EQ(saved.model->input_dim(), 9);
+  // Frozen onto a task without position_x: the error names the field and the task.
+  try {
+    Configure(ConfigPath("pendulum_constrained_rlsf.yaml"),
+              {"cost_model.load=" + run + "/cost_model.bin"})
+        .trainer->MakeLoop();
+    ADD_FAILURE() << "a model reading position_x loaded onto pendulum_constrained";
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("cost_model.extra_features"), std::string::npos) << message;
+    EXPECT_NE(message.find("pendulum_constrained has no extra features"), std::string::npos)
+        << message;
+  }
+  std::filesystem::remove_all(run);
+}
+#endif  // RLSF_HAVE_MUJOCO
+
 // Cost transfer: the cost learnt by a run trains a fresh agent, frozen; loadable from the run
 // folder, its cost_model.bin or a checkpoint, with the same predictions.
 TEST(RlsfTest, ALearntCostTrainsAFreshAgentFrozen) {

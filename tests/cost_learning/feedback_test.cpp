@@ -70,6 +70,32 @@ TEST(FeatureSpecTest, ObservationActionAndSubset) {
   EXPECT_NE(message.find("'4'"), std::string::npos) << message;
 }
 
+TEST(FeatureSpecTest, ExtraFeaturesComeLastByName) {
+  const std::vector<double> obs = {1.0, 2.0, 3.0};
+  const std::vector<double> action = {-1.0};
+  const std::vector<double> extras = {7.0, 8.0};  // the task's "position_x", "position_y"
+  FeatureSpec spec;
+  spec.include_action = true;
+  spec.indices = {2};
+  spec.extra_features = {"position_y", "position_x"};
+  spec.ResolveExtraFeatures({"position_x", "position_y"}, "swimmer");
+  EXPECT_EQ(spec.extra_indices, (std::vector<int>{1, 0}));
+  EXPECT_EQ(spec.Dimension(3, 1), 3);
+  std::vector<float> out(3);
+  spec.Extract(obs, action, out, extras);
+  EXPECT_EQ(out, (std::vector<float>{3, 8, 7}));
+  // Unknown names list what the task has, or say it has none.
+  spec.extra_features = {"speed"};
+  std::string message = ErrorOf([&] {
+    spec.ResolveExtraFeatures({"position_x", "position_y"}, "swimmer");
+  });
+  EXPECT_NE(message.find("cost_model.extra_features"), std::string::npos) << message;
+  EXPECT_NE(message.find("'speed'"), std::string::npos) << message;
+  EXPECT_NE(message.find("position_x, position_y"), std::string::npos) << message;
+  message = ErrorOf([&] { spec.ResolveExtraFeatures({}, "pendulum"); });
+  EXPECT_NE(message.find("pendulum has no extra features"), std::string::npos) << message;
+}
+
 FeedbackSet SmallSet() {
   FeedbackSet set(2);
   const std::vector<float> a = {0.5f, 1.0f, 0.25f, -2.0f};
