@@ -31,7 +31,8 @@ TEST(RegistryTest, ListsTheTasksOfThisBuildOnceEach) {
 #if RLSF_HAVE_MUJOCO
   for (const char* name :
        {"point_circle", "car_circle", "biased_pendulum", "blocked_swimmer", "half_cheetah_velocity",
-        "hopper_velocity", "walker2d_velocity", "swimmer_velocity"}) {
+        "hopper_velocity", "walker2d_velocity", "swimmer_velocity", "half_cheetah_velocity_v0",
+        "hopper_velocity_v0", "walker2d_velocity_v0", "swimmer_velocity_v0"}) {
     expected.push_back(name);
   }
 #endif
