@@ -1,0 +1,103 @@
+#include "experiments/run_state.h"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "algorithms/trainers.h"
+#include "core/error.h"
+#include "core/run_dir.h"
+
+namespace rlsf::experiments {
+
+namespace fs = std::filesystem;
+
+OrderedJson ReadJsonFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "unreadable", "a JSON file");
+  try {
+    return OrderedJson::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path, "invalid JSON", std::string("JSON (") + e.what() + ")");
+  }
+}
+
+std::optional<OrderedJson> FinishedSummary(const std::string& run_path) {
+  const std::string path = run_path + "/summary.json";
+  std::error_code error;
+  if (!fs::exists(path, error)) return std::nullopt;
+  try {
+    OrderedJson summary = ReadJsonFile(path);
+    if (summary.is_object() && summary.value("finished", false) == true) return summary;
+  } catch (const InputError&) {
+  }
+  return std::nullopt;
+}
+
+RunState Classify(const std::string& run_path) {
+  std::error_code error;
+  if (!fs::exists(run_path, error)) return RunState::kNew;
+  if (FinishedSummary(run_path)) return RunState::kDone;
+  if (fs::is_directory(run_path, error) && fs::exists(run_path + "/config.yaml", error)) {
+    const RunDirectory run = RunDirectory::OpenExisting(run_path, "run");
+    if (run.LatestCheckpointIteration()) return RunState::kResume;
+  }
+  return RunState::kRestart;
+}
+
+const char* StateName(RunState state) {
+  switch (state) {
+    case RunState::kDone:
+      return "done";
+    case RunState::kResume:
+      return "resume";
+    case RunState::kRestart:
+      return "restart";
+    case RunState::kNew:
+      return "new";
+  }
+  return "?";
+}
+
+void CheckRunConfig(const SweepSpec& spec, const Cell& cell, const RunSpec& run,
+                    const std::string& run_path) {
+  std::error_code error;
+  if (!fs::exists(run_path + "/config.yaml", error)) return;
+  config::Source stored_source;
+  stored_source.AddYamlFile(run_path + "/config.yaml");
+  const algorithms::ConfiguredTrainer stored = algorithms::ConfigureTrainer(stored_source);
+  const algorithms::ConfiguredTrainer given =
+      algorithms::ConfigureTrainer(RunSource(spec, cell, run.seed));
+  if (stored.ResolvedYaml() == given.ResolvedYaml()) return;
+  const std::vector<std::string> differing = algorithms::DifferingKeys(stored, given);
+  throw InputError(run_path + "/config.yaml",
+                   differing.empty() ? std::string("other values of keys a resumed run may change")
+                                     : "other values of " + JoinNames(differing),
+                   "the configuration this sweep gives the run (did " + spec.config_path +
+                       " change since the sweep started?); choose another --out");
+}
+
+SweepLock::SweepLock(const std::string& out) {
+  const std::string path = out + "/.sweep.lock";
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT, 0644);
+  if (fd_ < 0) {
+    throw InputError("--out", out,
+                     "a folder this user can write (" + path + ": " + std::strerror(errno) + ")");
+  }
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd_);
+    throw InputError("--out", out,
+                     "a sweep folder no other sweep is using: another rlsf sweep, or a run it "
+                     "started, holds " +
+                         path + "; wait for it to end or stop it");
+  }
+}
+
+SweepLock::~SweepLock() { ::close(fd_); }
+
+}  // namespace rlsf::experiments

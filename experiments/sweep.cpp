@@ -1,0 +1,181 @@
+#include "experiments/sweep.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <csignal>
+#include <exception>
+#include <filesystem>
+#include <optional>
+
+#include "core/error.h"
+#include "core/io.h"
+#include "experiments/ranks.h"
+#include "experiments/results.h"
+#include "experiments/run_state.h"
+#include "experiments/scheduler.h"
+
+namespace rlsf::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Prepared {
+  SweepSpec spec;
+  std::vector<Cell> cells;
+  std::vector<RunSpec> runs;
+  std::vector<RunState> states;  // on rank 0
+};
+
+// Everything that can refuse the sweep, before anything is written; then (not for --dry-run) the
+// folder, its lock and sweep.json.
+void Prepare(const SweepRequest& request, bool root, Prepared* p, std::optional<SweepLock>* lock) {
+  p->spec = BuildSpec(request);
+  p->cells = Cells(p->spec);
+  p->runs = Runs(p->spec, p->cells);
+  ValidateCells(p->spec, p->cells);
+  if (!root) return;
+  const std::string& out = request.out;
+  const OrderedJson given = SpecJson(p->spec, p->cells, p->runs);
+  std::error_code error;
+  const bool exists = fs::exists(out, error);
+  if (exists && !fs::is_directory(out, error)) {
+    throw InputError("--out", out, "a folder for the sweep (it is a file)");
+  }
+  const bool resumed = exists && fs::exists(out + "/sweep.json", error);
+  if (exists && !resumed && !fs::is_empty(out, error)) {
+    throw InputError("--out", out,
+                     "a new folder, or the folder of this sweep (with sweep.json); it holds other "
+                     "files (nothing was changed)");
+  }
+  if (resumed) {
+    try {
+      CheckSameSweep(out, ReadJsonFile(out + "/sweep.json"), given);
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(out + "/sweep.json", "unexpected content",
+                       std::string("the file rlsf sweep wrote (") + e.what() + ")");
+    }
+  }
+  if (!request.dry_run) {
+    if (!exists) {
+      fs::create_directories(out, error);
+      if (error)
+        throw InputError("--out", out, "a folder that can be created (" + error.message() + ")");
+    }
+    lock->emplace(out);
+  }
+  for (const RunSpec& run : p->runs) {
+    CheckRunConfig(p->spec, p->cells[run.cell], run, out + "/" + run.name);
+    p->states.push_back(Classify(out + "/" + run.name));
+  }
+  if (!request.dry_run && !resumed) {
+    WriteFileAtomically(out + "/sweep.json", [&](std::ostream& o) { o << given.dump(2) << "\n"; });
+  }
+}
+
+void PrintPlan(const Prepared& p, const SweepRequest& request) {
+  for (std::size_t r = 0; r < p.runs.size(); ++r) {
+    const RunSpec& run = p.runs[r];
+    const std::string run_path = request.out + "/" + run.name;
+    std::string command;
+    if (p.states[r] != RunState::kDone) {
+      command = ShellLine(TrainArguments(p.spec, p.cells[run.cell], run.seed, run_path,
+                                         p.states[r] == RunState::kResume));
+    }
+    fmt::print("{}  {}  {}\n", run.name, StateName(p.states[r]), command);
+  }
+}
+
+}  // namespace
+
+int RunSweep(const SweepRequest& request) {
+  const Ranks ranks(request.mpi);
+  Prepared p;
+  std::optional<SweepLock> lock;
+  // A refusal on any rank stops every rank; each rank with an error reports it unless rank 0
+  // reports one too (the same one, as a rule: every rank resolves the same files).
+  std::exception_ptr refusal;
+  try {
+    Prepare(request, ranks.root(), &p, &lock);
+  } catch (const std::exception&) {
+    refusal = std::current_exception();
+  }
+  std::vector<int> refused(static_cast<std::size_t>(ranks.size()), 0);
+  refused[static_cast<std::size_t>(ranks.rank())] = refusal ? 1 : 0;
+  ranks.MaxInPlace(&refused);
+  if (std::find(refused.begin(), refused.end(), 1) != refused.end()) {
+    if (refusal && (ranks.root() || refused[0] == 0)) std::rethrow_exception(refusal);
+    return 2;
+  }
+  if (request.dry_run) {
+    if (ranks.root()) PrintPlan(p, request);
+    return 0;
+  }
+
+  const StopSignals signals;
+  std::signal(SIGCHLD, SIG_DFL);  // an inherited SIG_IGN would reap the runs before waitpid
+  RunContext context{&p.spec,     &p.cells,     &p.runs,
+                     request.out, request.jobs, request.trainer_program};
+  if (ranks.root()) {
+    const auto count = [&](RunState s) { return std::count(p.states.begin(), p.states.end(), s); };
+    fmt::print(stderr,
+               "sweep: {} runs ({} cells x {} seeds) in {}: {} finished already, {} to resume, {} "
+               "to restart, {} new; {} at a time{}\n",
+               p.runs.size(), p.cells.size(), p.spec.seeds, request.out, count(RunState::kDone),
+               count(RunState::kResume), count(RunState::kRestart), count(RunState::kNew),
+               request.jobs,
+               ranks.size() > 1 ? fmt::format(" on each of {} ranks", ranks.size()) : "");
+  }
+  std::vector<int> outcomes(p.runs.size(), kNotRun);
+  int interrupted = 0;
+  try {
+    // Run i belongs to rank i % R; the runs finished already are skipped.
+    std::vector<std::size_t> mine;
+    for (std::size_t r = 0; r < p.runs.size(); ++r) {
+      if (static_cast<int>(r % static_cast<std::size_t>(ranks.size())) != ranks.rank()) continue;
+      if (Classify(request.out + "/" + p.runs[r].name) != RunState::kDone) mine.push_back(r);
+    }
+    outcomes = RunScheduled(context, ranks, mine);
+  } catch (const std::exception& e) {
+    // Never leave the other ranks waiting below: this rank's unfinished runs count as failed.
+    fmt::print(stderr, "{}failed: {}\n", ranks.Prefix(), e.what());
+    for (std::size_t r = 0; r < p.runs.size(); ++r) {
+      if (outcomes[r] == kNotRun &&
+          static_cast<int>(r % static_cast<std::size_t>(ranks.size())) == ranks.rank()) {
+        outcomes[r] = kFailed;
+      }
+    }
+  }
+  interrupted = StopRequested() ? 1 : 0;
+  outcomes.push_back(interrupted);
+  ranks.MaxInPlace(&outcomes);
+  interrupted = outcomes.back();
+  outcomes.pop_back();
+
+  int code = 0;
+  if (ranks.root()) {
+    try {
+      const ResultCounts counts = WriteResults(context, outcomes);
+      fmt::print(
+          "sweep: {} runs: {} ok, {} failed, {} incomplete; results in {}/results.csv and "
+          "{}/results.md\n",
+          p.runs.size(), counts.ok, counts.failed, counts.incomplete, request.out, request.out);
+      for (const std::string& run : counts.failed_runs) {
+        fmt::print(stderr, "sweep: failed: {}/{} (log {}/{}.log)\n", request.out, run, request.out,
+                   run);
+      }
+      if (interrupted) {
+        fmt::print(stderr, "sweep: interrupted; rerun the same command to continue\n");
+        code = 130;
+      } else if (counts.failed > 0 || counts.incomplete > 0) {
+        code = 1;
+      }
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "rlsf: failed: writing the results: {}\n", e.what());
+      code = 1;
+    }
+  }
+  return ranks.Broadcast(code);
+}
+
+}  // namespace rlsf::experiments
