@@ -98,8 +98,6 @@ EvaluationResult AgentRunner::Evaluate(int episodes, bool deterministic, std::ui
   agent_.normalizer().set_frozen(true);
   std::vector<double> actions;
   policy::ActStep act;
-  EvaluationResult result;
-  result.cost_limit = cost_limit;
   std::vector<envs::EpisodeStats> done;
   // Episodes counted in the order they finish; every slot keeps acting until enough finished.
   while (static_cast<int>(done.size()) < episodes) {
@@ -117,7 +115,13 @@ EvaluationResult AgentRunner::Evaluate(int episodes, bool deterministic, std::ui
   }
   agent_.normalizer().set_frozen(was_frozen);
   agent_.noise_rng().set_state(noise_state);
+  return EvaluationOf(done, cost_limit);
+}
+
+EvaluationResult EvaluationOf(std::span<const envs::EpisodeStats> done, double cost_limit) {
   const RolloutStatistics s = Summarize(done);
+  EvaluationResult result;
+  result.cost_limit = cost_limit;
   result.episodes = s.episodes;
   result.episode_return = s.episode_return;
   result.episode_cost = s.episode_cost;

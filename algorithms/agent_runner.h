@@ -40,6 +40,8 @@ struct RolloutStatistics {
   double violation_rate = 0.0;  // violation steps / steps
 };
 RolloutStatistics Summarize(std::span<const envs::EpisodeStats> episodes);
+// The figures of evaluation episodes (at least one), in the order they finished.
+EvaluationResult EvaluationOf(std::span<const envs::EpisodeStats> episodes, double cost_limit);
 
 enum class CostFeed {
   kTrueCost,  // the buffer's costs are the true costs (true-cost baselines)

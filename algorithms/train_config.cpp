@@ -285,7 +285,9 @@ void DeclareCommonFields(Fields& f, std::string* algorithm, const std::string& a
 
 void PpoTrainConfig::DeclareFields(Fields& f) {
   DeclareCommonFields(f, &algorithm,
-                      with_cost() ? "PPO-Lagrangian with the true cost" : "PPO (unconstrained)",
+                      algorithm == "random" ? "the uniform random policy"
+                      : with_cost()         ? "PPO-Lagrangian with the true cost"
+                                            : "PPO (unconstrained)",
                       &preset, &seed, &threads, &env, &constraint, &run, &agent, with_cost());
 }
 

@@ -76,7 +76,7 @@ struct PpoTrainConfig {
   explicit PpoTrainConfig(std::string algorithm_name = "ppo_lagrangian",
                           std::string preset_name = "default");
 
-  std::string algorithm;  // "ppo" or "ppo_lagrangian"
+  std::string algorithm;  // "ppo", "ppo_lagrangian" or "random"
   std::string preset;
   std::uint64_t seed = 1;
   int threads = 1;
@@ -85,6 +85,8 @@ struct PpoTrainConfig {
   RunOptions run;
   policy::AgentOptions agent;
 
+  // The constraint's keys are declared (random takes a PPO-Lagrangian config as it is, and uses
+  // nothing of the agent).
   bool with_cost() const { return algorithm != "ppo"; }
   void DeclareFields(config::Fields& f);
   // After loading: the task's cost limit for -1, thread counts into the agent, checks that need

@@ -1,6 +1,7 @@
 #include "algorithms/trainers.h"
 
 #include "algorithms/ppo_lagrangian.h"
+#include "algorithms/random_policy.h"
 #include "algorithms/rlsf.h"
 #include "core/error.h"
 #include "envs/registry.h"
@@ -19,6 +20,7 @@ class PpoTrainer : public Trainer {
   }
   const RunOptions& run() const override { return config_.run; }
   std::unique_ptr<TrainingLoop> MakeLoop() const override {
+    if (config_.algorithm == "random") return std::make_unique<RandomPolicyLoop>(config_);
     return std::make_unique<PpoLagrangianLoop>(config_);
   }
 
@@ -53,6 +55,10 @@ const std::vector<TrainerEntry>& Trainers() {
        [](const std::string& preset) {
          return std::make_unique<PpoTrainer>("ppo_lagrangian", preset);
        }},
+      {"random",
+       "the uniform random policy (nothing learnt; the floor of the normalised return), with a "
+       "PPO config's env and run settings",
+       [](const std::string& preset) { return std::make_unique<PpoTrainer>("random", preset); }},
       {"rlsf",
        "RLSF: PPO-Lagrangian on a cost learnt from safety feedback (or, with cost_model.load, on "
        "a frozen learnt cost)",

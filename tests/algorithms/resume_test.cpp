@@ -132,6 +132,7 @@ INSTANTIATE_TEST_SUITE_P(
         ResumeCase{
             "ppo_minibatch_adam", "pendulum_ppo.yaml", {"env.name=pendulum_constrained"}, ""},
         ResumeCase{"lagrangian_ascent", "pendulum_constrained_ppo_lag.yaml", {}, ""},
+        ResumeCase{"random_policy", "pendulum_constrained_ppo_lag.yaml", {"algorithm=random"}, ""},
         ResumeCase{"lagrangian_pid_two_threads",
                    "pendulum_constrained_ppo_lag.yaml",
                    {"multiplier.rule=pid", "threads=2"},
