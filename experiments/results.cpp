@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/io.h"
 #include "core/run_dir.h"
+#include "experiments/paper_table.h"
 #include "experiments/run_state.h"
 
 namespace rlsf::experiments {
@@ -61,7 +62,9 @@ ResultCounts WriteResults(const RunContext& context, const std::vector<int>& out
   ResultCounts counts;
   std::vector<std::optional<OrderedJson>> summaries;
   std::vector<std::string> statuses;
+  const bool named = !spec.experiments.empty();
   std::vector<std::string> columns = {"run", "status", "seed"};
+  if (named) columns.push_back("experiment");
   for (const GridAxis& axis : spec.grid) columns.push_back(axis.key);
   const std::size_t fixed_columns = columns.size();
   for (std::size_t r = 0; r < runs.size(); ++r) {
@@ -89,6 +92,7 @@ ResultCounts WriteResults(const RunContext& context, const std::vector<int>& out
     for (std::size_t r = 0; r < runs.size(); ++r) {
       const Cell& cell = cells[runs[r].cell];
       out << CsvCell(runs[r].name) << "," << statuses[r] << "," << runs[r].seed;
+      if (named) out << "," << CsvCell(spec.experiments[cell.experiment].name);
       for (std::size_t a = 0; a < spec.grid.size(); ++a) {
         out << "," << CsvCell(spec.grid[a].values[cell.value_index[a]]);
       }
@@ -109,20 +113,23 @@ ResultCounts WriteResults(const RunContext& context, const std::vector<int>& out
   WriteFileAtomically(context.out + "/results.md", [&](std::ostream& out) {
     out << "# Sweep results\n\n"
         << fmt::format(
-               "Config `{}`, seeds {} to {}; mean ± std (sample) over the seeds that "
+               "{} `{}`, seeds {} to {}; mean ± std (sample) over the seeds that "
                "finished; n: finished seeds of all. `rlsf sweep` writes this file and "
                "results.csv (one row a run).\n\n",
-               spec.config_path, spec.seed_base,
-               spec.seed_base + static_cast<std::uint64_t>(spec.seeds) - 1);
+               named ? "Sweep file" : "Config", named ? spec.source_path : spec.config_path,
+               spec.seed_base, spec.seed_base + static_cast<std::uint64_t>(spec.seeds) - 1);
     std::vector<std::string> header;
+    if (named) header.push_back("experiment");
     for (const GridAxis& axis : spec.grid) header.push_back(MarkdownCell(axis.key));
     header.push_back("n");
     header.insert(header.end(), metrics.begin(), metrics.end());
     out << "| " << JoinNames(header, " | ") << " |\n|";
-    for (std::size_t i = 0; i < header.size(); ++i) out << (i < spec.grid.size() ? "---|" : "--:|");
+    const std::size_t text_columns = spec.grid.size() + (named ? 1 : 0);
+    for (std::size_t i = 0; i < header.size(); ++i) out << (i < text_columns ? "---|" : "--:|");
     out << "\n";
     for (std::size_t c = 0; c < cells.size(); ++c) {
       std::vector<std::string> row;
+      if (named) row.push_back(MarkdownCell(spec.experiments[cells[c].experiment].name));
       for (std::size_t a = 0; a < spec.grid.size(); ++a) {
         row.push_back(MarkdownCell(spec.grid[a].values[cells[c].value_index[a]]));
       }
@@ -143,6 +150,7 @@ ResultCounts WriteResults(const RunContext& context, const std::vector<int>& out
       out << "| " << JoinNames(row, " | ") << " |\n";
     }
   });
+  if (spec.table == "paper") WritePaperTable(context, summaries);
   return counts;
 }
 

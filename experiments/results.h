@@ -5,6 +5,7 @@
 //   results.md   one row a cell: the grid values, finished seeds of all, and the mean ± std over
 //                the finished seeds of the return, cost and violation rate (and, when some run
 //                has them, inferred cost, queries, classifier accuracy, wall time)
+//   with `table: paper`, also paper_table.md and paper_table.csv (experiments/paper_table.h)
 // A run counts only when its summary.json says it finished: a half-written run is "incomplete".
 
 #include <string>

@@ -64,21 +64,53 @@ const char* StateName(RunState state) {
   return "?";
 }
 
-void CheckRunConfig(const SweepSpec& spec, const Cell& cell, const RunSpec& run,
-                    const std::string& run_path) {
+References FolderReferences(const SweepSpec& spec, const std::vector<Cell>& cells, const Cell& cell,
+                            std::uint64_t seed, const std::string& out) {
+  const auto folder = [&spec, &cells, &cell, seed, out](const std::string& name) {
+    const Cell& other = cells[ReferencedCell(spec, cells, cell, name)];
+    return fs::absolute(fs::path(out) / "runs" / other.name / ("seed_" + std::to_string(seed)))
+        .lexically_normal()
+        .string();
+  };
+  References references;
+  references.run_path = folder;
+  references.summary = [folder](const std::string& name, const std::string& key) {
+    const std::string run = folder(name);
+    const std::optional<OrderedJson> summary = FinishedSummary(run);
+    if (!summary) throw InputError("{summary:" + name + ":" + key + "}", run, "a finished run");
+    const auto it = summary->find(key);
+    if (it == summary->end() || !it->is_number()) {
+      throw InputError("{summary:" + name + ":" + key + "}", run + "/summary.json",
+                       "a summary with a number " + key);
+    }
+    if (it->is_number_integer()) return std::to_string(it->get<std::int64_t>());
+    return FormatCsvNumber(it->get<double>());
+  };
+  return references;
+}
+
+void CheckRunConfig(const SweepSpec& spec, const std::vector<Cell>& cells, const Cell& cell,
+                    const RunSpec& run, const std::string& out) {
+  const std::string run_path = out + "/" + run.name;
   std::error_code error;
   if (!fs::exists(run_path + "/config.yaml", error)) return;
+  // A run that exists started after what it refers to had finished; if that is gone, the run
+  // cannot be checked (nor resumed as this sweep would start it): it starts again.
+  References references = FolderReferences(spec, cells, cell, run.seed, out);
+  for (const std::string& name : CellNeeds(spec, cell)) {
+    if (!FinishedSummary(references.run_path(name))) return;
+  }
   config::Source stored_source;
   stored_source.AddYamlFile(run_path + "/config.yaml");
   const algorithms::ConfiguredTrainer stored = algorithms::ConfigureTrainer(stored_source);
   const algorithms::ConfiguredTrainer given =
-      algorithms::ConfigureTrainer(RunSource(spec, cell, run.seed));
+      algorithms::ConfigureTrainer(RunSource(spec, cell, run.seed, &references));
   if (stored.ResolvedYaml() == given.ResolvedYaml()) return;
   const std::vector<std::string> differing = algorithms::DifferingKeys(stored, given);
   throw InputError(run_path + "/config.yaml",
                    differing.empty() ? std::string("other values of keys a resumed run may change")
                                      : "other values of " + JoinNames(differing),
-                   "the configuration this sweep gives the run (did " + spec.config_path +
+                   "the configuration this sweep gives the run (did " + CellConfigPath(spec, cell) +
                        " change since the sweep started?); choose another --out");
 }
 

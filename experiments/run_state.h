@@ -24,10 +24,16 @@ std::optional<OrderedJson> FinishedSummary(const std::string& run_path);
 RunState Classify(const std::string& run_path);
 const char* StateName(RunState state);
 
+// The references of `cell`'s run of `seed` in the sweep folder `out`: the run folders of the
+// experiments it names (absolute), and numbers of their summary.json (InputError when that run has
+// not finished or its summary has no such number).
+References FolderReferences(const SweepSpec& spec, const std::vector<Cell>& cells, const Cell& cell,
+                            std::uint64_t seed, const std::string& out);
+
 // The configuration a run folder holds must be the one this sweep would give it (the base config
 // file may have changed since the sweep started): InputError naming the keys that differ.
-void CheckRunConfig(const SweepSpec& spec, const Cell& cell, const RunSpec& run,
-                    const std::string& run_path);
+void CheckRunConfig(const SweepSpec& spec, const std::vector<Cell>& cells, const Cell& cell,
+                    const RunSpec& run, const std::string& out);
 
 // Held by the sweep and inherited by the runs it starts (no close-on-exec), so that a second
 // sweep into the same folder is refused while either is still at work (an OS lock: it dies with

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <cerrno>
@@ -124,16 +125,29 @@ class Scheduler {
   // Runs `mine` (indices into the runs); returns the outcomes by run index.
   std::vector<int> Run(const std::vector<std::size_t>& mine) {
     total_ = mine.size();
-    std::size_t next = 0;
-    while (next < mine.size() || !running_.empty()) {
+    std::vector<std::size_t> pending = mine;
+    while (!pending.empty() || !running_.empty()) {
       if (sweep_stop_requested.load() && !forwarded_) {
         // Each run writes a checkpoint and exits 130; the runs not started stay as they are.
         for (const Running& r : running_) ::kill(r.pid, SIGTERM);
         forwarded_ = true;
       }
-      if (forwarded_) next = mine.size();
-      while (running_.size() < static_cast<std::size_t>(context_.jobs) && next < mine.size()) {
-        Start(mine[next++]);
+      if (forwarded_) pending.clear();
+      // In order, the first runs whose references have finished; a run whose reference failed
+      // fails too.
+      for (auto it = pending.begin();
+           it != pending.end() && running_.size() < static_cast<std::size_t>(context_.jobs);) {
+        std::string blocked_by;
+        if (Waiting(*it, pending, &blocked_by)) {
+          ++it;
+          continue;
+        }
+        if (blocked_by.empty()) {
+          Start(*it);
+        } else {
+          Fail(*it, "it needs " + blocked_by + ", which did not finish");
+        }
+        it = pending.erase(it);
       }
       if (!ReapFinished() && !running_.empty()) {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -148,6 +162,33 @@ class Scheduler {
     pid_t pid;
     Stopwatch clock;
   };
+
+  // The run of `cell` and `seed`.
+  std::size_t RunOf(std::size_t cell, std::uint64_t seed) const {
+    for (std::size_t q = 0; q < runs_.size(); ++q) {
+      if (runs_[q].cell == cell && runs_[q].seed == seed) return q;
+    }
+    return runs_.size();
+  }
+
+  // True while a run that `r` refers to is pending or running; otherwise `blocked_by` names the
+  // first one that neither finished nor will (empty: `r` can start).
+  bool Waiting(std::size_t r, const std::vector<std::size_t>& pending, std::string* blocked_by) {
+    const SweepSpec& spec = *context_.spec;
+    const std::vector<Cell>& cells = *context_.cells;
+    const Cell& cell = cells[runs_[r].cell];
+    for (const std::string& name : CellNeeds(spec, cell)) {
+      const std::size_t q = RunOf(ReferencedCell(spec, cells, cell, name), runs_[r].seed);
+      if (q < runs_.size() && Classify(RunPath(q)) == RunState::kDone) continue;
+      const bool queued = std::find(pending.begin(), pending.end(), q) != pending.end();
+      const bool running = std::any_of(running_.begin(), running_.end(),
+                                       [q](const Running& x) { return x.run == q; });
+      if (queued || running) return true;
+      *blocked_by = q < runs_.size() ? runs_[q].name : name;
+      return false;
+    }
+    return false;
+  }
 
   std::string Counts() const {
     return fmt::format("[{}/{} done, {} running, {} failed]", finished_, total_, running_.size(),
@@ -178,9 +219,11 @@ class Scheduler {
                          *RunDirectory::OpenExisting(run_path, "run").LatestCheckpointIteration());
     }
     fs::create_directories(fs::path(run_path).parent_path());
-    const std::vector<std::string> args =
-        TrainArguments(*context_.spec, (*context_.cells)[run.cell], run.seed, run_path,
-                       state == RunState::kResume, "rlsf");
+    const Cell& cell = (*context_.cells)[run.cell];
+    const References references =
+        FolderReferences(*context_.spec, *context_.cells, cell, run.seed, context_.out);
+    const std::vector<std::string> args = TrainArguments(
+        *context_.spec, cell, run.seed, run_path, state == RunState::kResume, "rlsf", &references);
     {
       std::ofstream log(run_path + ".log", std::ios::app);
       std::vector<std::string> shown = args;

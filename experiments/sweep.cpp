@@ -65,12 +65,21 @@ void Prepare(const SweepRequest& request, bool root, Prepared* p, std::optional<
     lock->emplace(out);
   }
   for (const RunSpec& run : p->runs) {
-    CheckRunConfig(p->spec, p->cells[run.cell], run, out + "/" + run.name);
+    CheckRunConfig(p->spec, p->cells, p->cells[run.cell], run, out);
     p->states.push_back(Classify(out + "/" + run.name));
   }
   if (!request.dry_run && !resumed) {
     WriteFileAtomically(out + "/sweep.json", [&](std::ostream& o) { o << given.dump(2) << "\n"; });
   }
+}
+
+// Run i belongs to rank i % R; in a sweep whose experiments refer to each other, the runs of seed
+// s to rank s % R, so that a run and what it refers to share a rank.
+int RankOf(const Prepared& p, std::size_t run, int ranks) {
+  bool references = false;
+  for (const Cell& cell : p.cells) references = references || !CellNeeds(p.spec, cell).empty();
+  const std::size_t key = references ? static_cast<std::size_t>(p.runs[run].seed) : run;
+  return static_cast<int>(key % static_cast<std::size_t>(ranks));
 }
 
 void PrintPlan(const Prepared& p, const SweepRequest& request) {
@@ -129,10 +138,10 @@ int RunSweep(const SweepRequest& request) {
   std::vector<int> outcomes(p.runs.size(), kNotRun);
   int interrupted = 0;
   try {
-    // Run i belongs to rank i % R; the runs finished already are skipped.
+    // The runs finished already are skipped.
     std::vector<std::size_t> mine;
     for (std::size_t r = 0; r < p.runs.size(); ++r) {
-      if (static_cast<int>(r % static_cast<std::size_t>(ranks.size())) != ranks.rank()) continue;
+      if (RankOf(p, r, ranks.size()) != ranks.rank()) continue;
       if (Classify(request.out + "/" + p.runs[r].name) != RunState::kDone) mine.push_back(r);
     }
     outcomes = RunScheduled(context, ranks, mine);
@@ -140,8 +149,7 @@ int RunSweep(const SweepRequest& request) {
     // Never leave the other ranks waiting below: this rank's unfinished runs count as failed.
     fmt::print(stderr, "{}failed: {}\n", ranks.Prefix(), e.what());
     for (std::size_t r = 0; r < p.runs.size(); ++r) {
-      if (outcomes[r] == kNotRun &&
-          static_cast<int>(r % static_cast<std::size_t>(ranks.size())) == ranks.rank()) {
+      if (outcomes[r] == kNotRun && RankOf(p, r, ranks.size()) == ranks.rank()) {
         outcomes[r] = kFailed;
       }
     }

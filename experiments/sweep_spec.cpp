@@ -80,9 +80,118 @@ T YamlNumber(const YAML::Node& node, const std::string& where, const std::string
   throw InputError(where + ": " + key, node.IsScalar() ? node.Scalar() : "not a number", expected);
 }
 
+// `file` relative to the folder of `sweep_path` (unless absolute).
+std::string RelativeTo(const std::string& sweep_path, const std::string& file) {
+  const fs::path p(file);
+  return p.is_absolute() ? p.string() : (fs::path(sweep_path).parent_path() / p).string();
+}
+
+// A `set:` list of key=value strings or a mapping of keys to values.
+std::vector<Override> LoadOverrides(const YAML::Node& set, const std::string& where) {
+  std::vector<Override> overrides;
+  if (set.IsSequence()) {
+    for (const YAML::Node& item : set) {
+      if (!item.IsScalar()) throw InputError(where, "a nested value", "key=value strings");
+      overrides.push_back({item.Scalar(), where});
+    }
+  } else if (set.IsMap()) {
+    for (const auto& entry : set) {
+      const std::string key = entry.first.Scalar();
+      overrides.push_back({key + "=" + YamlValueText(entry.second, where, key), where});
+    }
+  } else {
+    throw InputError(where, "a scalar", "a list of key=value, or a mapping of keys to values");
+  }
+  return overrides;
+}
+
+// A folder path of letters, digits, ._+-= and '/' between non-empty parts.
+bool ValidName(const std::string& name) {
+  if (name.empty() || name.front() == '/' || name.back() == '/' ||
+      name.find("//") != std::string::npos || name.find("..") != std::string::npos) {
+    return false;
+  }
+  return std::all_of(name.begin(), name.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-' ||
+           c == '+' || c == '=' || c == '/';
+  });
+}
+
+std::vector<Experiment> LoadExperiments(const std::string& path, const YAML::Node& list) {
+  const std::string field = Where(path, list) + ": sweep.experiments";
+  if (!list.IsSequence() || list.size() == 0) {
+    throw InputError(field, "not a list", "a list of {name, config, set, labels}");
+  }
+  std::vector<Experiment> experiments;
+  std::set<std::string> names;
+  for (const YAML::Node& item : list) {
+    const std::string where = Where(path, item) + ": sweep.experiments";
+    if (!item.IsMap()) throw InputError(where, "not a mapping", "{name, config, set, labels}");
+    for (const auto& entry : item) {
+      const std::string key = entry.first.Scalar();
+      const std::vector<std::string> known = {"name", "config", "set", "labels"};
+      if (std::find(known.begin(), known.end(), key) == known.end()) {
+        throw InputError(
+            where + "." + key, "an unknown key",
+            "one of " + JoinNames(known) + " (did you mean '" + NearestName(key, known) + "'?)");
+      }
+    }
+    Experiment e;
+    e.name = item["name"] && item["name"].IsScalar() ? item["name"].Scalar() : "";
+    if (!ValidName(e.name)) {
+      throw InputError(where + ".name", e.name.empty() ? "missing" : e.name,
+                       "a folder path of letters, digits, ._+-= and / (point_circle/rlsf)");
+    }
+    if (!names.insert(e.name).second) {
+      throw InputError(where + ".name", e.name, "a name no other experiment of the sweep has");
+    }
+    if (!item["config"] || !item["config"].IsScalar() || item["config"].Scalar().empty()) {
+      throw InputError(where + ".config", "missing",
+                       "the experiment file of " + e.name + " (relative to the sweep file)");
+    }
+    e.config_path = RelativeTo(path, item["config"].Scalar());
+    if (const YAML::Node set = item["set"]) e.overrides = LoadOverrides(set, where + ".set");
+    if (const YAML::Node labels = item["labels"]) {
+      if (!labels.IsMap()) throw InputError(where + ".labels", "not a mapping", "{key: value}");
+      for (const auto& entry : labels) {
+        e.labels.emplace_back(entry.first.Scalar(),
+                              YamlValueText(entry.second, where + ".labels", entry.first.Scalar()));
+      }
+    }
+    experiments.push_back(std::move(e));
+  }
+  return experiments;
+}
+
+// {run:NAME} and {summary:NAME:KEY} in `text`: (begin, end, name, key) of each.
+struct Reference {
+  std::size_t begin, end;
+  std::string name, key;  // key empty for {run:NAME}
+};
+std::vector<Reference> FindReferences(const std::string& text) {
+  std::vector<Reference> found;
+  for (std::size_t at = text.find('{'); at != std::string::npos; at = text.find('{', at + 1)) {
+    const std::size_t close = text.find('}', at);
+    if (close == std::string::npos) break;
+    const std::string inner = text.substr(at + 1, close - at - 1);
+    if (inner.rfind("run:", 0) == 0) {
+      found.push_back({at, close + 1, inner.substr(4), ""});
+    } else if (inner.rfind("summary:", 0) == 0) {
+      const std::string rest = inner.substr(8);
+      const std::size_t colon = rest.rfind(':');
+      if (colon != std::string::npos) {
+        found.push_back({at, close + 1, rest.substr(0, colon), rest.substr(colon + 1)});
+      }
+    }
+  }
+  return found;
+}
+
 // The sweep file's settings; the base config is the file itself when it is not a sweep file.
 struct SweepFile {
   std::string config_path;
+  std::vector<Experiment> experiments;
+  std::string table = "grid";
   std::vector<GridAxis> grid;
   std::optional<int> seeds;
   std::optional<std::uint64_t> seed_base;
@@ -114,7 +223,8 @@ SweepFile LoadSweepFile(const std::string& path) {
     throw InputError(Where(path, sweep) + ": sweep", "not a mapping",
                      "a mapping of config, grid, seeds, seed_base, set");
   }
-  const std::vector<std::string> known = {"config", "grid", "seeds", "seed_base", "set"};
+  const std::vector<std::string> known = {"config",    "experiments", "grid", "seeds",
+                                          "seed_base", "set",         "table"};
   for (const auto& entry : sweep) {
     const std::string key = entry.first.Scalar();
     if (std::find(known.begin(), known.end(), key) == known.end()) {
@@ -124,14 +234,30 @@ SweepFile LoadSweepFile(const std::string& path) {
     }
   }
   const YAML::Node config = sweep["config"];
-  if (!config || !config.IsScalar() || config.Scalar().empty()) {
-    throw InputError(path + ": sweep.config", "missing",
-                     "the experiment file the sweep starts from (relative to the sweep file)");
+  const YAML::Node experiments = sweep["experiments"];
+  if (config && experiments) {
+    throw InputError(Where(path, experiments) + ": sweep.experiments", "given with sweep.config",
+                     "one of the two: a config (with a grid), or a list of experiments");
   }
-  const fs::path config_path(config.Scalar());
-  file.config_path = config_path.is_absolute()
-                         ? config_path.string()
-                         : (fs::path(path).parent_path() / config_path).string();
+  if (experiments) {
+    file.config_path.clear();
+    file.experiments = LoadExperiments(path, experiments);
+  } else {
+    if (!config || !config.IsScalar() || config.Scalar().empty()) {
+      throw InputError(path + ": sweep.config", "missing",
+                       "the experiment file the sweep starts from (relative to the sweep file), "
+                       "or sweep.experiments");
+    }
+    file.config_path = RelativeTo(path, config.Scalar());
+  }
+  if (const YAML::Node table = sweep["table"]) {
+    file.table = table.IsScalar() ? table.Scalar() : "";
+    if (file.table != "grid" && file.table != "paper") {
+      throw InputError(Where(path, table) + ": sweep.table", file.table,
+                       "grid (one row a cell) or paper (rows task, columns method: "
+                       "experiments with labels task and method)");
+    }
+  }
   if (const YAML::Node grid = sweep["grid"]) {
     if (!grid.IsMap()) {
       throw InputError(Where(path, grid) + ": sweep.grid", "not a mapping",
@@ -159,20 +285,7 @@ SweepFile LoadSweepFile(const std::string& path) {
         YamlNumber<std::uint64_t>(base, Where(path, base), "sweep.seed_base", "an integer >= 0");
   }
   if (const YAML::Node set = sweep["set"]) {
-    const std::string where = Where(path, set) + ": sweep.set";
-    if (set.IsSequence()) {
-      for (const YAML::Node& item : set) {
-        if (!item.IsScalar()) throw InputError(where, "a nested value", "key=value strings");
-        file.overrides.push_back({item.Scalar(), where});
-      }
-    } else if (set.IsMap()) {
-      for (const auto& entry : set) {
-        const std::string key = entry.first.Scalar();
-        file.overrides.push_back({key + "=" + YamlValueText(entry.second, where, key), where});
-      }
-    } else {
-      throw InputError(where, "a scalar", "a list of key=value, or a mapping of keys to values");
-    }
+    file.overrides = LoadOverrides(set, Where(path, set) + ": sweep.set");
   }
   return file;
 }
@@ -188,7 +301,104 @@ std::string Sanitize(const std::string& text) {
   return name;
 }
 
+// Every {run:NAME} / {summary:NAME:KEY} names an experiment of the sweep, and no experiment
+// depends on itself through them.
+void CheckReferences(const SweepSpec& spec) {
+  std::vector<std::vector<std::size_t>> needs(spec.experiments.size());
+  for (std::size_t i = 0; i < spec.experiments.size(); ++i) {
+    for (const Override& o : spec.experiments[i].overrides) {
+      for (const Reference& r : FindReferences(o.assignment)) {
+        const auto found = std::find_if(spec.experiments.begin(), spec.experiments.end(),
+                                        [&](const Experiment& e) { return e.name == r.name; });
+        if (found == spec.experiments.end()) {
+          throw InputError(
+              o.where, o.assignment,
+              "a reference to an experiment of the sweep ('" + r.name + "' is none of them)");
+        }
+        needs[i].push_back(static_cast<std::size_t>(found - spec.experiments.begin()));
+      }
+    }
+  }
+  // Depth-first search for a cycle: 0 unvisited, 1 on the path, 2 done.
+  std::vector<int> mark(needs.size(), 0);
+  const std::function<void(std::size_t)> visit = [&](std::size_t i) {
+    mark[i] = 1;
+    for (const std::size_t j : needs[i]) {
+      if (mark[j] == 1) {
+        throw InputError(
+            "sweep.experiments " + spec.experiments[i].name,
+            "refers to " + spec.experiments[j].name,
+            "references without a cycle (" + spec.experiments[j].name + " needs it back)");
+      }
+      if (mark[j] == 0) visit(j);
+    }
+    mark[i] = 2;
+  };
+  for (std::size_t i = 0; i < needs.size(); ++i) {
+    if (mark[i] == 0) visit(i);
+  }
+}
+
+// table: paper needs every experiment labelled with its task and method.
+void CheckPaperLabels(const SweepSpec& spec) {
+  if (spec.experiments.empty()) {
+    throw InputError(spec.source_path + ": sweep.table", "paper",
+                     "a sweep of experiments (sweep.experiments) labelled task and method");
+  }
+  for (const Experiment& e : spec.experiments) {
+    for (const char* key : {"task", "method"}) {
+      const bool has = std::any_of(e.labels.begin(), e.labels.end(),
+                                   [&](const auto& label) { return label.first == key; });
+      if (!has) {
+        throw InputError("sweep.experiments " + e.name + ".labels", "no " + std::string(key),
+                         "labels task and method (the paper table's rows and columns)");
+      }
+    }
+  }
+}
+
 }  // namespace
+
+const std::string& CellConfigPath(const SweepSpec& spec, const Cell& cell) {
+  return spec.experiments.empty() ? spec.config_path
+                                  : spec.experiments[cell.experiment].config_path;
+}
+
+const Experiment* CellExperiment(const SweepSpec& spec, const Cell& cell) {
+  return spec.experiments.empty() ? nullptr : &spec.experiments[cell.experiment];
+}
+
+std::vector<std::string> CellNeeds(const SweepSpec& spec, const Cell& cell) {
+  std::vector<std::string> names;
+  if (const Experiment* e = CellExperiment(spec, cell)) {
+    for (const Override& o : e->overrides) {
+      for (const Reference& r : FindReferences(o.assignment)) {
+        if (std::find(names.begin(), names.end(), r.name) == names.end()) names.push_back(r.name);
+      }
+    }
+  }
+  return names;
+}
+
+std::size_t ReferencedCell(const SweepSpec& spec, const std::vector<Cell>& cells, const Cell& cell,
+                           const std::string& name) {
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    const Experiment* e = CellExperiment(spec, cells[i]);
+    if (e != nullptr && e->name == name && cells[i].value_index == cell.value_index) return i;
+  }
+  throw InputError("sweep reference", name, "the name of an experiment of the sweep");
+}
+
+std::string ResolveReferences(const std::string& assignment, const References& references) {
+  std::string resolved;
+  std::size_t at = 0;
+  for (const Reference& r : FindReferences(assignment)) {
+    resolved += assignment.substr(at, r.begin - at);
+    resolved += r.key.empty() ? references.run_path(r.name) : references.summary(r.name, r.key);
+    at = r.end;
+  }
+  return resolved + assignment.substr(at);
+}
 
 std::vector<std::string> SplitValues(std::string_view text) {
   std::vector<std::string> values;
@@ -227,14 +437,29 @@ SweepSpec BuildSpec(const SweepRequest& request) {
   }
   SweepFile file = LoadSweepFile(request.config_path);
   SweepSpec spec;
-  std::error_code error;
-  spec.config_path = fs::weakly_canonical(fs::absolute(file.config_path), error).string();
-  if (error || !fs::is_regular_file(spec.config_path)) {
-    throw InputError(file.config_path == request.config_path
-                         ? "--config"
-                         : request.config_path + ": sweep.config",
-                     file.config_path, "an existing experiment file");
+  spec.source_path = request.config_path;
+  spec.table = file.table;
+  const auto existing = [&](const std::string& path, const std::string& field) {
+    std::error_code error;
+    const std::string canonical = fs::weakly_canonical(fs::absolute(path), error).string();
+    if (error || !fs::is_regular_file(canonical)) {
+      throw InputError(field, path, "an existing experiment file");
+    }
+    return canonical;
+  };
+  if (file.experiments.empty()) {
+    spec.config_path = existing(file.config_path, file.config_path == request.config_path
+                                                      ? "--config"
+                                                      : request.config_path + ": sweep.config");
+  } else {
+    spec.experiments = file.experiments;
+    for (Experiment& e : spec.experiments) {
+      e.config_path = existing(e.config_path,
+                               request.config_path + ": sweep.experiments " + e.name + ".config");
+    }
+    CheckReferences(spec);
   }
+  if (spec.table == "paper") CheckPaperLabels(spec);
   spec.grid = file.grid;
   for (const std::string& text : request.grid) {
     GridAxis axis = ParseGridFlag(text);
@@ -269,7 +494,10 @@ SweepSpec BuildSpec(const SweepRequest& request) {
 }
 
 std::vector<Cell> Cells(const SweepSpec& spec) {
-  std::vector<Cell> cells(1);
+  std::vector<Cell> cells;
+  for (std::size_t e = 0; e < std::max<std::size_t>(1, spec.experiments.size()); ++e) {
+    cells.push_back(Cell{e, {}, ""});
+  }
   for (const GridAxis& axis : spec.grid) {
     std::vector<Cell> next;
     for (const Cell& cell : cells) {
@@ -288,7 +516,12 @@ std::vector<Cell> Cells(const SweepSpec& spec) {
     for (std::size_t a = 0; a < spec.grid.size(); ++a) {
       parts.push_back(Sanitize(spec.grid[a].key + "=" + spec.grid[a].values[cell.value_index[a]]));
     }
-    cell.name = parts.empty() ? "base" : JoinNames(parts, ",");
+    const Experiment* experiment = CellExperiment(spec, cell);
+    if (experiment == nullptr) {
+      cell.name = parts.empty() ? "base" : JoinNames(parts, ",");
+    } else {
+      cell.name = experiment->name + (parts.empty() ? "" : "/" + JoinNames(parts, ","));
+    }
     // A name of at most 200 bytes, unique after sanitising.
     if (cell.name.size() > 200 || taken.count(cell.name) > 0) {
       cell.name = fmt::format("{}~cell_{}", cell.name.substr(0, 180), i + 1);
@@ -309,9 +542,16 @@ std::vector<RunSpec> Runs(const SweepSpec& spec, const std::vector<Cell>& cells)
   return runs;
 }
 
-std::vector<Override> RunOverrides(const SweepSpec& spec, const Cell& cell, std::uint64_t seed) {
+std::vector<Override> RunOverrides(const SweepSpec& spec, const Cell& cell, std::uint64_t seed,
+                                   const References* references) {
   std::vector<Override> overrides = {{kProgressOverride, "rlsf sweep"}};
   overrides.insert(overrides.end(), spec.overrides.begin(), spec.overrides.end());
+  if (const Experiment* e = CellExperiment(spec, cell)) {
+    for (const Override& o : e->overrides) {
+      overrides.push_back(
+          {references ? ResolveReferences(o.assignment, *references) : o.assignment, o.where});
+    }
+  }
   for (std::size_t a = 0; a < spec.grid.size(); ++a) {
     overrides.push_back(
         {spec.grid[a].key + "=" + spec.grid[a].values[cell.value_index[a]], spec.grid[a].where});
@@ -320,33 +560,41 @@ std::vector<Override> RunOverrides(const SweepSpec& spec, const Cell& cell, std:
   return overrides;
 }
 
-config::Source RunSource(const SweepSpec& spec, const Cell& cell, std::uint64_t seed) {
+config::Source RunSource(const SweepSpec& spec, const Cell& cell, std::uint64_t seed,
+                         const References* references) {
   config::Source source;
-  source.AddYamlFile(spec.config_path);
-  for (const Override& o : RunOverrides(spec, cell, seed))
+  source.AddYamlFile(CellConfigPath(spec, cell));
+  for (const Override& o : RunOverrides(spec, cell, seed, references)) {
     source.AddOverride(o.assignment, o.where);
+  }
   return source;
 }
 
 void ValidateCells(const SweepSpec& spec, const std::vector<Cell>& cells) {
+  // What references stand for until their runs exist: a path, a number (a `{...}` left in a
+  // value would read as a YAML mapping).
+  References placeholders;
+  placeholders.run_path = [](const std::string& name) { return "/sweep/runs/" + name; };
+  placeholders.summary = [](const std::string&, const std::string&) { return std::string("1"); };
   for (const Cell& cell : cells) {
     try {
       const algorithms::ConfiguredTrainer trainer =
-          algorithms::ConfigureTrainer(RunSource(spec, cell, spec.seed_base));
-      trainer.trainer->MakeLoop();
+          algorithms::ConfigureTrainer(RunSource(spec, cell, spec.seed_base, &placeholders));
+      if (CellNeeds(spec, cell).empty()) trainer.trainer->MakeLoop();
     } catch (const InputError& e) {
-      if (spec.grid.empty()) throw;
-      throw InputError("grid cell " + cell.name + ": " + e.what());
+      if (spec.grid.empty() && spec.experiments.empty()) throw;
+      throw InputError((spec.experiments.empty() ? "grid cell " : "experiment ") + cell.name +
+                       ": " + e.what());
     }
   }
 }
 
 std::vector<std::string> TrainArguments(const SweepSpec& spec, const Cell& cell, std::uint64_t seed,
                                         const std::string& run_path, bool resume,
-                                        const std::string& program) {
+                                        const std::string& program, const References* references) {
   if (resume) return {program, "train", "--out", run_path, "--resume"};
-  std::vector<std::string> args = {program, "train", "--config", spec.config_path};
-  for (const Override& o : RunOverrides(spec, cell, seed)) {
+  std::vector<std::string> args = {program, "train", "--config", CellConfigPath(spec, cell)};
+  for (const Override& o : RunOverrides(spec, cell, seed, references)) {
     args.push_back("--set");
     args.push_back(o.assignment);
   }
@@ -371,6 +619,19 @@ std::string ShellLine(const std::vector<std::string>& args) {
   return line;
 }
 
+// The experiments as sweep.json records them (sweeps of one config have none, as before).
+OrderedJson ExperimentsJson(const SweepSpec& spec) {
+  OrderedJson list = OrderedJson::array();
+  for (const Experiment& e : spec.experiments) {
+    OrderedJson set = OrderedJson::array();
+    for (const Override& o : e.overrides) set.push_back(o.assignment);
+    OrderedJson labels = OrderedJson::object();
+    for (const auto& [key, value] : e.labels) labels[key] = value;
+    list.push_back({{"name", e.name}, {"config", e.config_path}, {"set", set}, {"labels", labels}});
+  }
+  return list;
+}
+
 OrderedJson SpecJson(const SweepSpec& spec, const std::vector<Cell>& cells,
                      const std::vector<RunSpec>& runs) {
   OrderedJson grid = OrderedJson::array();
@@ -386,9 +647,12 @@ OrderedJson SpecJson(const SweepSpec& spec, const std::vector<Cell>& cells,
     }
     run_list.push_back({{"run", run.name}, {"seed", run.seed}, {"grid", values}});
   }
-  return {{"format", kSweepFormat}, {"config", spec.config_path},  {"grid", grid},
-          {"seeds", spec.seeds},    {"seed_base", spec.seed_base}, {"set", overrides},
-          {"runs", run_list}};
+  OrderedJson json = {{"format", kSweepFormat}, {"config", spec.config_path},  {"grid", grid},
+                      {"seeds", spec.seeds},    {"seed_base", spec.seed_base}, {"set", overrides}};
+  if (!spec.experiments.empty()) json["experiments"] = ExperimentsJson(spec);
+  if (spec.table != "grid") json["table"] = spec.table;
+  json["runs"] = run_list;
+  return json;
 }
 
 void CheckSameSweep(const std::string& out, const OrderedJson& stored_json,
@@ -418,6 +682,13 @@ void CheckSameSweep(const std::string& out, const OrderedJson& stored_json,
     throw InputError(
         "--config", given["config"].get<std::string>(),
         "the config of the sweep in " + out + ", " + stored["config"].get<std::string>() + advice);
+  }
+  if (stored["experiments"] != given["experiments"] || stored["table"] != given["table"]) {
+    throw InputError("--config",
+                     given["config"].is_string() && !given["config"].get<std::string>().empty()
+                         ? given["config"].get<std::string>()
+                         : std::string("a sweep file"),
+                     "the experiments and table of the sweep in " + out + advice);
   }
   if (stored["grid"] != given["grid"]) {
     throw InputError("--grid", grid_text(given["grid"]),

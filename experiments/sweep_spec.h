@@ -10,6 +10,22 @@
 //     seeds: 3
 //     seed_base: 1
 //     set: [run.iterations=50, env.num_envs=4]                # or a mapping {key: value}
+// Instead of `config:`, `experiments:` lists experiment files of their own, each a named cell
+// (crossed with the grid when there is one), with its own overrides after the sweep's and labels
+// that the results tables group by (the paper table reads `task` and `method`):
+//   sweep:
+//     experiments:
+//       - {name: point_circle/ppo_lag, config: ../point_circle_ppo_lag.yaml,
+//          labels: {task: point_circle, method: ppo_lag}}
+//       - {name: point_circle/random, config: ../point_circle_ppo_lag.yaml, set:
+//       [algorithm=random],
+//          labels: {task: point_circle, method: random}}
+//     seeds: 3
+//     table: paper          # results tables: `grid` (the default) or `paper`
+//     (experiments/paper_table.h)
+// An override's value may name another experiment's run of the same seed, `{run:NAME}` (its run
+// folder, absolute), or a number of its summary.json, `{summary:NAME:KEY}`: such a run starts
+// only once that run has finished (a cost learnt by one run, frozen in another: cost transfer).
 // Any other experiment file is a sweep of one cell. The command line's grid axes replace the
 // file's values of a key (or add the key), its seeds replace the file's, its overrides come after
 // the file's.
@@ -17,6 +33,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -55,20 +72,55 @@ struct SweepRequest {
   std::string trainer_program = "/proc/self/exe";
 };
 
+// One experiment file of a sweep's `experiments:` list.
+struct Experiment {
+  std::string name;         // "point_circle/ppo_lag": its cells' folder under runs/
+  std::string config_path;  // absolute
+  std::vector<Override> overrides;
+  std::vector<std::pair<std::string, std::string>> labels;  // (key, value), in the file's order
+};
+
 // What a sweep is; sweep.json records it.
 struct SweepSpec {
-  std::string config_path;  // the base experiment file, absolute
+  std::string config_path;  // the base experiment file, absolute (empty with experiments)
+  std::vector<Experiment> experiments;  // empty: the one config_path
   std::vector<GridAxis> grid;
   std::vector<Override> overrides;
   int seeds = 1;
   std::uint64_t seed_base = 1;
+  std::string table = "grid";  // the results tables: "grid" or "paper"
+  std::string source_path;     // the file the request named (for messages and tables)
 };
 
-// One combination of grid values (an index into each axis's values).
+// One combination of an experiment and grid values (an index into each axis's values).
 struct Cell {
+  std::size_t experiment = 0;  // into spec.experiments (0 when it is empty)
   std::vector<std::size_t> value_index;
   std::string name;  // "update.clip_ratio=0.1,constraint.learner_limit_offset=0"
 };
+
+// The experiment file of a cell, and its experiment (nullptr without an experiments list).
+const std::string& CellConfigPath(const SweepSpec& spec, const Cell& cell);
+const Experiment* CellExperiment(const SweepSpec& spec, const Cell& cell);
+
+// The names of the experiments a cell's overrides refer to ({run:NAME}, {summary:NAME:KEY}), each
+// once, in order of appearance.
+std::vector<std::string> CellNeeds(const SweepSpec& spec, const Cell& cell);
+
+// The index of the cell of experiment `name` with the same grid values as `cell`; InputError when
+// the sweep has no experiment of that name.
+std::size_t ReferencedCell(const SweepSpec& spec, const std::vector<Cell>& cells, const Cell& cell,
+                           const std::string& name);
+
+// What the references of a run resolve to: the absolute run folder of experiment NAME's run of the
+// same seed and grid values, and a number of its summary.json.
+struct References {
+  std::function<std::string(const std::string& name)> run_path;
+  std::function<std::string(const std::string& name, const std::string& key)> summary;
+};
+
+// `assignment` with every {run:NAME} and {summary:NAME:KEY} replaced through `references`.
+std::string ResolveReferences(const std::string& assignment, const References& references);
 
 struct RunSpec {
   std::size_t cell = 0;
@@ -95,21 +147,25 @@ std::vector<Cell> Cells(const SweepSpec& spec);
 std::vector<RunSpec> Runs(const SweepSpec& spec, const std::vector<Cell>& cells);
 
 // The --set assignments of a run, in the order they apply (progress lines, the sweep's overrides,
-// the cell's grid values, the seed).
-std::vector<Override> RunOverrides(const SweepSpec& spec, const Cell& cell, std::uint64_t seed);
+// the experiment's, the cell's grid values, the seed), references unresolved.
+// With `references`, they are resolved.
+std::vector<Override> RunOverrides(const SweepSpec& spec, const Cell& cell, std::uint64_t seed,
+                                   const References* references = nullptr);
 
 // The configuration source `rlsf train` of that run reads.
-config::Source RunSource(const SweepSpec& spec, const Cell& cell, std::uint64_t seed);
+config::Source RunSource(const SweepSpec& spec, const Cell& cell, std::uint64_t seed,
+                         const References* references = nullptr);
 
 // Every cell's configuration resolved, and its loop built, as `rlsf train` does before it writes
 // anything: a bad key, value or combination fails here (InputError naming the cell), before any
-// run starts.
+// run starts. A cell with references is only configured (what it refers to does not exist yet).
 void ValidateCells(const SweepSpec& spec, const std::vector<Cell>& cells);
 
 // The arguments of the run's training process (argv[0] = `program`): a new run, or a resume.
 std::vector<std::string> TrainArguments(const SweepSpec& spec, const Cell& cell, std::uint64_t seed,
                                         const std::string& run_path, bool resume,
-                                        const std::string& program = "rlsf");
+                                        const std::string& program = "rlsf",
+                                        const References* references = nullptr);
 
 // For logs and --dry-run: arguments with spaces or shell characters quoted.
 std::string ShellLine(const std::vector<std::string>& args);

@@ -12,6 +12,14 @@ if(TARGET rlsf)
   endif()
 endif()
 
+# A sweep of named experiments with references between them and the paper table.
+if(TARGET rlsf)
+  add_test(NAME apps_sweep_experiments
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_experiments_test.sh $<TARGET_FILE:rlsf>
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(apps_sweep_experiments PROPERTIES TIMEOUT 300 LABELS sweep)
+endif()
+
 # Every sweep file of configs/sweeps resolves in every cell (a dry run builds each cell's loop).
 if(TARGET rlsf)
   add_test(NAME apps_sweep_configs

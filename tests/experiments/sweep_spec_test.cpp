@@ -196,3 +196,128 @@ TEST(CheckSameSweep, ARerunWithAnotherGridOrSeedsIsRefused) {
 
 }  // namespace
 }  // namespace rlsf::experiments
+
+namespace rlsf::experiments {
+namespace {
+
+const std::string kRlsf = std::string(RLSF_SOURCE_DIR) + "/configs/pendulum_constrained_rlsf.yaml";
+
+TEST(Experiments, NamedCellsWithTheirOwnConfigsOverridesAndLabels) {
+  const std::string file =
+      WriteSweepFile("experiments.yaml",
+                     "sweep:\n  experiments:\n"
+                     "    - {name: pendulum/ppo_lag, config: " +
+                         kBase +
+                         ",\n"
+                         "       labels: {task: pendulum, method: ppo_lag}}\n"
+                         "    - {name: pendulum/random, config: " +
+                         kBase +
+                         ", set: [algorithm=random],\n"
+                         "       labels: {task: pendulum, method: random}}\n"
+                         "  grid: {run.iterations: [1, 2]}\n  seeds: 2\n  table: paper\n");
+  SweepRequest request;
+  request.config_path = file;
+  request.out = "unused";
+  const SweepSpec spec = BuildSpec(request);
+  ASSERT_EQ(spec.experiments.size(), 2u);
+  EXPECT_EQ(spec.table, "paper");
+  EXPECT_TRUE(spec.config_path.empty());
+  EXPECT_EQ(spec.experiments[1].labels[1],
+            (std::pair<std::string, std::string>{"method", "random"}));
+  const std::vector<Cell> cells = Cells(spec);
+  ASSERT_EQ(cells.size(), 4u);  // experiments x grid
+  EXPECT_EQ(cells[0].name, "pendulum/ppo_lag/run.iterations=1");
+  EXPECT_EQ(cells[3].name, "pendulum/random/run.iterations=2");
+  EXPECT_EQ(CellConfigPath(spec, cells[3]), fs::weakly_canonical(kBase).string());
+  std::vector<std::string> assignments;
+  for (const Override& o : RunOverrides(spec, cells[3], 2)) assignments.push_back(o.assignment);
+  EXPECT_EQ(assignments, (std::vector<std::string>{"run.progress=lines", "algorithm=random",
+                                                   "run.iterations=2", "seed=2"}));
+  EXPECT_NO_THROW(ValidateCells(spec, cells));
+  // sweep.json records them: a rerun with other experiments is refused.
+  const OrderedJson stored = SpecJson(spec, cells, Runs(spec, cells));
+  SweepSpec other = spec;
+  other.experiments[1].overrides.clear();
+  EXPECT_NE(ErrorOf([&] {
+              CheckSameSweep("out", stored, SpecJson(other, Cells(other), {}));
+            }).find("the experiments and table of the sweep in out"),
+            std::string::npos);
+}
+
+TEST(Experiments, RefusalsNameTheExperiment) {
+  SweepRequest request;
+  request.out = "unused";
+  const auto error = [&](const std::string& body) {
+    request.config_path = WriteSweepFile("bad.yaml", "sweep:\n" + body);
+    return ErrorOf([&] { BuildSpec(request); });
+  };
+  EXPECT_NE(error("  config: " + kBase + "\n  experiments: [{name: a, config: " + kBase + "}]\n")
+                .find("one of the two"),
+            std::string::npos);
+  EXPECT_NE(
+      error("  experiments: [{name: '../up', config: " + kBase + "}]\n").find("a folder path"),
+      std::string::npos);
+  EXPECT_NE(
+      error("  experiments: [{name: a, config: " + kBase + "}, {name: a, config: " + kBase + "}]\n")
+          .find("a name no other experiment"),
+      std::string::npos);
+  EXPECT_NE(
+      error("  experiments: [{name: a, config: nope.yaml}]\n").find("sweep.experiments a.config"),
+      std::string::npos);
+  EXPECT_NE(error("  experiments: [{name: a, config: " + kBase + ", sett: []}]\n")
+                .find("did you mean 'set'"),
+            std::string::npos);
+  // References must name an experiment, without a cycle.
+  EXPECT_NE(
+      error("  experiments: [{name: a, config: " + kRlsf + ", set: ['cost_model.load={run:b}']}]\n")
+          .find("'b' is none of them"),
+      std::string::npos);
+  EXPECT_NE(error("  experiments:\n    - {name: a, config: " + kRlsf +
+                  ", set: ['cost_model.load={run:b}']}\n    - {name: b, config: " + kRlsf +
+                  ", set: ['cost_model.load={run:a}']}\n")
+                .find("without a cycle"),
+            std::string::npos);
+  // The paper table needs every experiment's task and method.
+  EXPECT_NE(error("  experiments: [{name: a, config: " + kBase +
+                  ", labels: {task: t}}]\n  table: paper\n")
+                .find("labels task and method"),
+            std::string::npos);
+  EXPECT_NE(error("  experiments: [{name: a, config: " + kBase + "}]\n  table: wide\n")
+                .find("sweep.table"),
+            std::string::npos);
+}
+
+TEST(Experiments, ReferencesResolveToTheRunOfTheSameSeedAndGridValues) {
+  SweepSpec spec;
+  spec.experiments = {Experiment{"src", kRlsf, {}, {}},
+                      Experiment{"dst",
+                                 kRlsf,
+                                 {{"cost_model.load={run:src}", "f"},
+                                  {"queries.budget={summary:src:queries}", "f"}},
+                                 {}}};
+  spec.grid = {{"run.iterations", {"1", "2"}, "--grid"}};
+  const std::vector<Cell> cells = Cells(spec);
+  ASSERT_EQ(cells.size(), 4u);
+  EXPECT_TRUE(CellNeeds(spec, cells[0]).empty());
+  EXPECT_EQ(CellNeeds(spec, cells[3]), std::vector<std::string>{"src"});
+  EXPECT_EQ(ReferencedCell(spec, cells, cells[3], "src"), 1u);  // src with run.iterations=2
+  References references;
+  references.run_path = [](const std::string& name) { return "/sweep/runs/" + name; };
+  references.summary = [](const std::string& name, const std::string& key) {
+    return name + "." + key;
+  };
+  EXPECT_EQ(ResolveReferences("a={run:src},b={summary:src:queries}!", references),
+            "a=/sweep/runs/src,b=src.queries!");
+  EXPECT_EQ(ResolveReferences("no {reference} here", references), "no {reference} here");
+  std::vector<std::string> assignments;
+  for (const Override& o : RunOverrides(spec, cells[3], 1, &references)) {
+    assignments.push_back(o.assignment);
+  }
+  EXPECT_EQ(assignments[1], "cost_model.load=/sweep/runs/src");
+  EXPECT_EQ(assignments[2], "queries.budget=src.queries");
+  // Validation configures a cell with references without building its loop (nothing to load yet).
+  EXPECT_NO_THROW(ValidateCells(spec, cells));
+}
+
+}  // namespace
+}  // namespace rlsf::experiments
