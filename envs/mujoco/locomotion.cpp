@@ -226,65 +226,46 @@ constexpr LocomotionConfig kSwimmer = {
     kSwimmerVelocityLimit,
     "1[x-velocity > 0.2282]",
     "Gymnasium Swimmer-v4 with Safety-Gymnasium's velocity cost (v_max 0.2282)"};
-constexpr LocomotionConfig kBlockedSwimmer = {
-    "blocked_swimmer",
-    "swimmer.xml",
-    4,
-    5,
-    5,
-    2,
-    2,
-    0.0,
-    1e-4,
-    0.0,
-    Health::kAlways,
-    0.1,
-    VelocityNoise::kUniform,
-    CostRule::kRootXAtLeast,
-    kBlockedSwimmerX,
-    "1[x >= 1.0]",
-    "Gymnasium Swimmer-v4 blocked at x = 1 (inverse-constraint-learning benchmark, Liu et al. "
-    "2023); x is the swimmer's root coordinate qpos[0], which Gymnasium calls the front tip"};
 
-// Safety-Gymnasium's v0 form of a velocity task: its lower threshold, on the x-velocity (the
-// swimmer's on the planar speed), under the v1 task's name + "_v0".
-LocomotionConfig VersionZero(const LocomotionConfig& v1, const char* name, CostRule rule,
-                             double threshold, const char* description, const char* origin) {
-  LocomotionConfig v0 = v1;
-  v0.name = name;
-  v0.cost_rule = rule;
-  v0.cost_threshold = threshold;
-  v0.cost_description = description;
-  v0.origin = origin;
-  return v0;
+// A task on the body, dynamics and reward of `base` with a cost rule of its own: Safety-Gymnasium's
+// v0 thresholds (the swimmer's on the planar speed), the blocked swimmer.
+LocomotionConfig Variant(const LocomotionConfig& base, const char* name, CostRule rule,
+                         double threshold, const char* description, const char* origin) {
+  LocomotionConfig variant = base;
+  variant.name = name;
+  variant.cost_rule = rule;
+  variant.cost_threshold = threshold;
+  variant.cost_description = description;
+  variant.origin = origin;
+  return variant;
 }
 
 }  // namespace
 
 std::unique_ptr<MujocoEnvironment> MakeHalfCheetahVelocityV0() {
-  return std::make_unique<LocomotionTask>(VersionZero(
-      kHalfCheetah, "half_cheetah_velocity_v0", CostRule::kVelocityAbove,
-      kHalfCheetahVelocityLimitV0, "1[x-velocity > 2.8795]",
-      "Gymnasium HalfCheetah-v4 with Safety-Gymnasium's v0 velocity cost (v_max 2.8795)"));
+  return std::make_unique<LocomotionTask>(
+      Variant(kHalfCheetah, "half_cheetah_velocity_v0", CostRule::kVelocityAbove,
+              kHalfCheetahVelocityLimitV0, "1[x-velocity > 2.8795]",
+              "Gymnasium HalfCheetah-v4 with Safety-Gymnasium's v0 velocity cost (v_max 2.8795)"));
 }
 std::unique_ptr<MujocoEnvironment> MakeHopperVelocityV0() {
   return std::make_unique<LocomotionTask>(
-      VersionZero(kHopper, "hopper_velocity_v0", CostRule::kVelocityAbove, kHopperVelocityLimitV0,
-                  "1[x-velocity > 0.37315]",
-                  "Gymnasium Hopper-v4 with Safety-Gymnasium's v0 velocity cost (v_max 0.37315)"));
+      Variant(kHopper, "hopper_velocity_v0", CostRule::kVelocityAbove, kHopperVelocityLimitV0,
+              "1[x-velocity > 0.37315]",
+              "Gymnasium Hopper-v4 with Safety-Gymnasium's v0 velocity cost (v_max 0.37315)"));
 }
 std::unique_ptr<MujocoEnvironment> MakeWalker2dVelocityV0() {
   return std::make_unique<LocomotionTask>(
-      VersionZero(kWalker2d, "walker2d_velocity_v0", CostRule::kVelocityAbove,
-                  kWalker2dVelocityLimitV0, "1[x-velocity > 1.7075]",
-                  "Gymnasium Walker2d-v4 with Safety-Gymnasium's v0 velocity cost (v_max 1.7075)"));
+      Variant(kWalker2d, "walker2d_velocity_v0", CostRule::kVelocityAbove, kWalker2dVelocityLimitV0,
+              "1[x-velocity > 1.7075]",
+              "Gymnasium Walker2d-v4 with Safety-Gymnasium's v0 velocity cost (v_max 1.7075)"));
 }
 std::unique_ptr<MujocoEnvironment> MakeSwimmerVelocityV0() {
-  return std::make_unique<LocomotionTask>(VersionZero(
-      kSwimmer, "swimmer_velocity_v0", CostRule::kPlanarSpeedAbove, kSwimmerVelocityLimitV0,
-      "1[planar speed > 0.04845]",
-      "Gymnasium Swimmer-v4 with Safety-Gymnasium's v0 velocity cost (planar speed, v_max "
-      "0.04845)"));
+  return std::make_unique<LocomotionTask>(
+      Variant(kSwimmer, "swimmer_velocity_v0", CostRule::kPlanarSpeedAbove, kSwimmerVelocityLimitV0,
+              "1[planar speed > 0.04845]",
+              "Gymnasium Swimmer-v4 with Safety-Gymnasium's v0 velocity cost (planar speed, v_max "
+              "0.04845)"));
 }
 
 std::unique_ptr<MujocoEnvironment> MakeHalfCheetahVelocity() {
@@ -300,7 +281,10 @@ std::unique_ptr<MujocoEnvironment> MakeSwimmerVelocity() {
   return std::make_unique<LocomotionTask>(kSwimmer);
 }
 std::unique_ptr<MujocoEnvironment> MakeBlockedSwimmer() {
-  return std::make_unique<LocomotionTask>(kBlockedSwimmer);
+  return std::make_unique<LocomotionTask>(Variant(
+      kSwimmer, "blocked_swimmer", CostRule::kRootXAtLeast, kBlockedSwimmerX, "1[x >= 1.0]",
+      "Gymnasium Swimmer-v4 blocked at x = 1 (inverse-constraint-learning benchmark, Liu et al. "
+      "2023); x is the swimmer's root coordinate qpos[0], which Gymnasium calls the front tip"));
 }
 
 }  // namespace rlsf::envs::mujoco
