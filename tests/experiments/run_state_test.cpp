@@ -63,22 +63,26 @@ TEST(CheckRunConfig, ARunFolderFromAnotherConfigIsRefusedNamingTheKey) {
   spec.grid = {{"update.clip_ratio", {"0.1"}, "--grid"}};
   const std::vector<Cell> cells = Cells(spec);
   const std::vector<RunSpec> runs = Runs(spec, cells);
-  const std::string run = Fresh("config");
-  const RunDirectory dir = RunDirectory::CreateNew(run);
+  const std::string out = Fresh("config");
+  const RunDirectory dir = RunDirectory::CreateNew(out + "/" + runs[0].name);
   const algorithms::ConfiguredTrainer same =
       algorithms::ConfigureTrainer(RunSource(spec, cells[0], runs[0].seed));
   dir.WriteConfig(same.ResolvedYaml());
-  EXPECT_NO_THROW(CheckRunConfig(spec, cells[0], runs[0], run));
+  EXPECT_NO_THROW(CheckRunConfig(spec, cells, cells[0], runs[0], out));
   SweepSpec changed = spec;
   changed.grid[0].values = {"0.3"};
   const std::vector<Cell> changed_cells = Cells(changed);
+  // The folder of the changed cell's run, holding the old config.
+  const std::vector<RunSpec> changed_runs = Runs(changed, changed_cells);
+  fs::create_directories(fs::path(out + "/" + changed_runs[0].name).parent_path());
+  fs::rename(out + "/" + runs[0].name, out + "/" + changed_runs[0].name);
   try {
-    CheckRunConfig(changed, changed_cells[0], runs[0], run);
+    CheckRunConfig(changed, changed_cells, changed_cells[0], changed_runs[0], out);
     ADD_FAILURE() << "another clip ratio accepted";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("update.clip_ratio"), std::string::npos) << e.what();
   }
-  fs::remove_all(run);
+  fs::remove_all(out);
 }
 
 TEST(SweepLock, ASecondHolderIsRefusedUntilTheFirstEnds) {
