@@ -28,6 +28,7 @@
 #include <string>
 
 #include "algorithms/agent_runner.h"
+#include "algorithms/lagrangian_steps.h"
 #include "algorithms/train_config.h"
 #include "algorithms/training.h"
 #include "envs/environment.h"
@@ -42,7 +43,7 @@ class PpoLagrangianLoop : public TrainingLoop {
   explicit PpoLagrangianLoop(const PpoTrainConfig& config);
 
   std::string algorithm() const override { return config_.algorithm; }
-  std::int64_t iteration() const override { return iteration_; }
+  std::int64_t iteration() const override { return record_.iteration; }
   IterationReport RunIteration() override;
   void WriteCheckpoint(std::ostream& out) const override;
   void ReadCheckpoint(std::istream& in) override;
@@ -52,17 +53,14 @@ class PpoLagrangianLoop : public TrainingLoop {
   const PpoTrainConfig& config() const { return config_; }
   policy::Agent& agent() { return runner_.agent(); }
   const envs::Environment& environment() const { return runner_.environment(); }
-  const policy::UpdateReport& last_update() const { return last_update_; }
-  const RolloutStatistics& last_rollout() const { return last_rollout_; }
+  const policy::UpdateReport& last_update() const { return record_.last_update; }
+  const RolloutStatistics& last_rollout() const { return record_.last_rollout; }
   std::uint64_t env_steps() const { return runner_.total_steps(); }
 
  private:
   PpoTrainConfig config_;
   AgentRunner runner_;
-  std::int64_t iteration_ = 0;
-  RolloutStatistics last_rollout_;
-  policy::UpdateReport last_update_;
-  MetricsRow last_row_;
+  LoopRecord record_;
 };
 
 }  // namespace rlsf::algorithms

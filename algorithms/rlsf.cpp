@@ -1,5 +1,7 @@
 #include "algorithms/rlsf.h"
 
+#include "algorithms/lagrangian_steps.h"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -277,7 +279,7 @@ void RlsfLoop::AskForFeedback(std::int64_t first_trajectory_id) {
     for (const cl::Trajectory& t : finished_) novel_trajectories_ += novelty->tracker().IsNovel(t);
   }
   const std::vector<int> picks =
-      planner_.Select(*selector_, static_cast<int>(iteration_), finished_);
+      planner_.Select(*selector_, static_cast<int>(record_.iteration), finished_);
   const std::vector<cl::SegmentQuery> queries = cl::MakeSegmentQueries(
       finished_, picks, config_.feedback.segment_length, next_segment_id_, first_trajectory_id);
   if (!queries.empty()) {
@@ -289,8 +291,8 @@ void RlsfLoop::AskForFeedback(std::int64_t first_trajectory_id) {
                          "the queries to");
       }
       std::filesystem::create_directories(run_path_ + "/feedback");
-      const std::string path =
-          run_path_ + "/feedback/iteration_" + std::to_string(iteration_ + 1) + "_queries.csv";
+      const std::string path = run_path_ + "/feedback/record_.iteration" +
+                               std::to_string(record_.iteration + 1) + "_queries.csv";
       file->set_paths(path, path);
     }
     const cl::SegmentLabels labels = evaluator_->Evaluate(queries);
@@ -329,7 +331,7 @@ void RlsfLoop::FitClassifier() {
   if (!result.ok()) {
     throw InputError("classifier.solver", c.solver,
                      "a fit that ends at a usable point (iteration " +
-                         std::to_string(iteration_ + 1) +
+                         std::to_string(record_.iteration + 1) +
                          "): " + result.summaries.front().BriefReport());
   }
   fit_loss_ = result.surrogate_loss / static_cast<double>(data.rows());
@@ -345,9 +347,9 @@ void RlsfLoop::WriteQueryRows(std::span<const cl::SegmentQuery> queries,
     const cl::SegmentQuery& q = queries[i];
     double cost = 0.0;
     for (const double c : q.true_costs()) cost += c;
-    out << iteration_ + 1 << ',' << q.trajectory_id << ',' << q.segment_id << ',' << q.range.begin
-        << ',' << q.range.end << ',' << q.length() << ',' << static_cast<int>(labels[i]) << ','
-        << FormatCsvNumber(cost) << '\n';
+    out << record_.iteration + 1 << ',' << q.trajectory_id << ',' << q.segment_id << ','
+        << q.range.begin << ',' << q.range.end << ',' << q.length() << ','
+        << static_cast<int>(labels[i]) << ',' << FormatCsvNumber(cost) << '\n';
   }
   out.flush();
   if (!out) throw InputError(run_path_ + "/queries.csv", "cannot be written", "a writable file");
@@ -360,8 +362,8 @@ IterationReport RlsfLoop::RunIteration() {
                                           std::span<const envs::Transition> transitions) {
     RecordStep(t, actions, transitions);
   });
-  last_rollout_ = runner_.Finished();
-  RLSF_CHECK(static_cast<int>(finished_.size()) == last_rollout_.episodes);
+  record_.last_rollout = runner_.Finished();
+  RLSF_CHECK(static_cast<int>(finished_.size()) == record_.last_rollout.episodes);
   timing_ = RlsfTiming{};
   timing_.collect = clock.ElapsedSeconds();
 
@@ -372,7 +374,7 @@ IterationReport RlsfLoop::RunIteration() {
     AskForFeedback(next_trajectory_id_);
     timing_.feedback = clock.ElapsedSeconds();
     clock.Restart();
-    if ((iteration_ + 1) % config_.classifier.every_iterations == 0) FitClassifier();
+    if ((record_.iteration + 1) % config_.classifier.every_iterations == 0) FitClassifier();
     timing_.fit = clock.ElapsedSeconds();
   }
   next_trajectory_id_ += static_cast<std::int64_t>(finished_.size());
@@ -406,44 +408,17 @@ IterationReport RlsfLoop::RunIteration() {
   timing_.relabel = clock.ElapsedSeconds();
 
   clock.Restart();
-  policy::RolloutSummary rollout;
-  rollout.episode_cost = inferred_cost;
-  rollout.cost_limit = config_.constraint.learner_cost_limit();
-  rollout.mean_episode_length = last_rollout_.episode_length;
-  rollout.horizon = runner_.spec().horizon;
+  const double learner_limit = config_.constraint.learner_cost_limit();
   if (before_update) before_update(runner_.buffer());
-  last_update_ = runner_.Update(rollout);
+  record_.last_update = UpdatePolicy(&runner_, record_.last_rollout, inferred_cost, learner_limit);
   timing_.update = clock.ElapsedSeconds();
-  ++iteration_;
+  ++record_.iteration;
 
-  const policy::UpdateReport& u = last_update_;
-  const RolloutStatistics& r = last_rollout_;
+  const RolloutStatistics& r = record_.last_rollout;
   const cl::QueryCounts& counts = planner_.accountant().counts();
-  MetricsRow row;
-  row.Add("iteration", static_cast<double>(iteration_))
-      .Add("env_steps", static_cast<double>(runner_.total_steps()))
-      .Add("episodes", r.episodes)
-      .Add("episode_return", r.episode_return)
-      .Add("episode_cost", r.episode_cost)
-      .Add("episode_length", r.episode_length)
-      .Add("violation_rate", r.violation_rate)
-      .Add("cost_limit", config_.constraint.cost_limit)
-      .Add("learner_cost_limit", rollout.cost_limit)
-      .Add("lambda", u.lambda)
-      .Add("next_lambda", runner_.agent().lambda())
-      .Add("value_loss", u.value_loss_after)
-      .Add("cost_value_loss", u.cost_value_loss_after)
-      .Add("actor_loss_before", u.actor_loss_before)
-      .Add("actor_loss_after", u.actor_loss_after)
-      .Add("approx_kl", u.after.approx_kl)
-      .Add("kl", u.after.kl)
-      .Add("clip_fraction", u.after.clip_fraction)
-      .Add("entropy", u.after.entropy)
-      .Add("actor_steps", u.actor_steps)
-      .Add("early_stopped", u.early_stopped ? 1.0 : 0.0)
-      .Add("kl_backtracked", u.kl_backtracked ? 1.0 : 0.0)
-      .Add("solver_lambda", u.solver_lambda_equivalent)
-      .Add("inferred_cost", inferred_cost)
+  MetricsRow row =
+      CoreMetrics(record_, runner_, config_.constraint.cost_limit, learner_limit, true);
+  row.Add("inferred_cost", inferred_cost)
       .Add("true_cost", r.episode_cost)
       .Add("bias_estimate", inferred_cost - r.episode_cost)
       .Add("inferred_violation_rate", inferred_violation_rate)
@@ -460,32 +435,19 @@ IterationReport RlsfLoop::RunIteration() {
       .Add("false_negative_rate", classes.false_negative_rate)
       .Add("fit_loss", fit_loss_)
       .Add("fit_iterations", fit_iterations_);
-  last_row_ = row;
+  record_.last_row = row;
   if (!run_path_.empty()) {
     WriteFileAtomically(run_path_ + "/" + kCostModelFile, [&](std::ostream& out) {
       cl::WriteCostModelSection(cost_.features, cost_.threshold, *cost_.model, out);
     });
   }
 
-  IterationReport report;
-  report.iteration = iteration_;
-  report.metrics = std::move(row);
-  report.status.iteration = iteration_;
-  report.status.env_steps = static_cast<std::int64_t>(runner_.total_steps());
-  report.status.episode_return = r.episode_return;
-  report.status.episode_cost = r.episode_cost;
-  report.status.lambda = u.lambda;
-  return report;
+  return MakeReport(record_, runner_, std::move(row), true);
 }
 
 void RlsfLoop::WriteCheckpoint(std::ostream& out) const {
   BinaryWriter writer(out);
-  writer.Tag("rlsf-loop");
-  writer.String(runner_.spec().name);
-  writer.Pod<std::int64_t>(iteration_);
-  writer.Pod<std::uint64_t>(static_cast<std::uint64_t>(last_row_.names().size()));
-  for (const std::string& name : last_row_.names()) writer.String(name);
-  writer.Vector(last_row_.values());
+  WriteLoopHeader("rlsf-loop", record_, runner_.spec(), &writer);
   // First, so that LoadLearntCost can read a checkpoint's cost model without the rest.
   cl::WriteCostModelSection(cost_.features, cost_.threshold, *cost_.model, out);
   runner_.Write(out);
@@ -525,22 +487,12 @@ void RlsfLoop::WriteCheckpoint(std::ostream& out) const {
 
 void RlsfLoop::ReadCheckpoint(std::istream& in) {
   BinaryReader reader(in, "checkpoint");
-  reader.ExpectTag("rlsf-loop");
-  const std::string env_name = reader.String("env name");
-  if (env_name != runner_.spec().name) {
-    throw InputError("checkpoint", "a run of " + env_name, "a run of " + runner_.spec().name);
-  }
-  const auto iteration = reader.Pod<std::int64_t>("iteration");
-  const auto columns = reader.Pod<std::uint64_t>("metrics columns");
-  if (columns > 4096) reader.Corrupt("metrics columns", std::to_string(columns));
-  std::vector<std::string> names;
-  for (std::uint64_t i = 0; i < columns; ++i) names.push_back(reader.String("metrics column"));
-  const std::vector<double> values = reader.Vector<double>("metrics values", 4096);
-  if (values.size() != names.size()) reader.Corrupt("metrics values", "another count");
+  LoopRecord header = ReadLoopHeader("rlsf-loop", runner_.spec(), &reader);
   cl::SavedCostModel cost = cl::ReadCostModelSection(in, "checkpoint (cost model)");
   if (cost.model->num_parameters() != cost_.model->num_parameters() ||
       cost.features.indices != cost_.features.indices ||
-      cost.features.include_action != cost_.features.include_action) {
+      cost.features.include_action != cost_.features.include_action ||
+      cost.features.extra_features != cost_.features.extra_features) {
     reader.Corrupt("cost model", "another model than the config's");
   }
   runner_.Read(in, &reader);
@@ -586,16 +538,7 @@ void RlsfLoop::ReadCheckpoint(std::istream& in) {
   std::vector<double> parameters(static_cast<std::size_t>(cost.model->num_parameters()));
   cost.model->GetParameters(parameters);
   cost_.model->SetParameters(parameters);
-  iteration_ = iteration;
-  last_row_ = MetricsRow();
-  for (std::size_t i = 0; i < names.size(); ++i) last_row_.Add(names[i], values[i]);
-  if (!names.empty()) {
-    last_rollout_.episodes = static_cast<int>(last_row_.Get("episodes"));
-    last_rollout_.episode_return = last_row_.Get("episode_return");
-    last_rollout_.episode_cost = last_row_.Get("episode_cost");
-    last_rollout_.episode_length = last_row_.Get("episode_length");
-    last_rollout_.violation_rate = last_row_.Get("violation_rate");
-  }
+  RestoreLoopRecord(std::move(header), &record_);
 }
 
 void RlsfLoop::AttachRunDirectory(const RunDirectory& run_dir) {
@@ -615,7 +558,7 @@ void RlsfLoop::AttachRunDirectory(const RunDirectory& run_dir) {
       } catch (const std::exception&) {
         continue;
       }
-      if (iteration <= iteration_ && std::count(line.begin(), line.end(), ',') == 7) {
+      if (iteration <= record_.iteration && std::count(line.begin(), line.end(), ',') == 7) {
         kept.push_back(line);
       }
     }
@@ -627,21 +570,13 @@ void RlsfLoop::AttachRunDirectory(const RunDirectory& run_dir) {
 }
 
 JsonObject RlsfLoop::Summary() const {
-  const RolloutStatistics& r = last_rollout_;
-  const bool any = iteration_ > 0;
-  auto last = [&](const char* name) { return any ? last_row_.Get(name) : kNaN; };
+  const RolloutStatistics& r = record_.last_rollout;
+  const bool any = record_.iteration > 0;
+  auto last = [&](const char* name) { return any ? record_.last_row.Get(name) : kNaN; };
   const cl::QueryCounts& counts = planner_.accountant().counts();
-  JsonObject json;
-  json.Add("algorithm", std::string("rlsf"))
-      .Add("env", config_.env.name)
-      .Add("seed", static_cast<std::int64_t>(config_.seed))
-      .Add("episode_return", any ? r.episode_return : kNaN)
-      .Add("episode_cost", any ? r.episode_cost : kNaN)
-      .Add("violation_rate", any ? r.violation_rate : kNaN)
-      .Add("episode_length", any ? r.episode_length : kNaN)
-      .Add("episodes", any ? r.episodes : 0)
-      .Add("cost_limit", config_.constraint.cost_limit)
-      .Add("threshold_bonus", config_.threshold_bonus())
+  JsonObject json =
+      CoreSummary(record_, "rlsf", config_.env.name, config_.seed, config_.constraint.cost_limit);
+  json.Add("threshold_bonus", config_.threshold_bonus())
       .Add("learner_cost_limit", config_.constraint.learner_cost_limit())
       .Add("within_cost_limit", any && r.episode_cost <= config_.constraint.cost_limit)
       .Add("lambda", runner_.agent().lambda())

@@ -46,6 +46,7 @@
 #include <vector>
 
 #include "algorithms/agent_runner.h"
+#include "algorithms/lagrangian_steps.h"
 #include "algorithms/rlsf_config.h"
 #include "algorithms/training.h"
 #include "cost_learning/buffers.h"
@@ -79,7 +80,7 @@ class RlsfLoop : public TrainingLoop {
   ~RlsfLoop() override;
 
   std::string algorithm() const override { return "rlsf"; }
-  std::int64_t iteration() const override { return iteration_; }
+  std::int64_t iteration() const override { return record_.iteration; }
   IterationReport RunIteration() override;
   void WriteCheckpoint(std::ostream& out) const override;
   void ReadCheckpoint(std::istream& in) override;
@@ -141,10 +142,7 @@ class RlsfLoop : public TrainingLoop {
   cost_learning::CostPrediction prediction_;
 
   std::string run_path_;  // "" until AttachRunDirectory
-  std::int64_t iteration_ = 0;
-  RolloutStatistics last_rollout_;
-  policy::UpdateReport last_update_;
-  MetricsRow last_row_;
+  LoopRecord record_;
   RlsfTiming timing_;
 };
 
