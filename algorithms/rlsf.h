@@ -40,6 +40,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -53,6 +54,7 @@
 #include "cost_learning/cost_model.h"
 #include "cost_learning/evaluators.h"
 #include "cost_learning/feedback.h"
+#include "cost_learning/fitter.h"
 #include "cost_learning/model_file.h"
 #include "cost_learning/selectors.h"
 #include "solvers/minimizer.h"
@@ -75,6 +77,11 @@ struct RlsfTiming {
 
 class RlsfLoop : public TrainingLoop {
  public:
+  // The run folder's files beside metrics.csv.
+  static constexpr const char* kCostModelFile = "cost_model.bin";
+  static constexpr const char* kQueriesHeader =
+      "iteration,trajectory_id,segment_id,begin,end,length,label,true_cost";
+
   // `config` resolved (RlsfTrainConfig::Resolve). InputError for a bad task, option or file.
   explicit RlsfLoop(const RlsfTrainConfig& config);
   ~RlsfLoop() override;
@@ -107,10 +114,22 @@ class RlsfLoop : public TrainingLoop {
   std::function<void(const policy::RolloutBuffer&)> before_update;
 
  private:
+  // The rollout's figures under the learnt cost (Relabel).
+  struct InferredCost {
+    double episode_cost = std::numeric_limits<double>::quiet_NaN();  // NaN: no episode finished
+    double violation_rate = std::numeric_limits<double>::quiet_NaN();
+    cost_learning::ClassificationMetrics classes;  // c_hat against the true cost, state level
+  };
+
+  // The steps of RunIteration (the paper's Algorithm 1), in rlsf.cpp; the rest of the loop (its
+  // construction, checkpoints, summary) is in rlsf_setup.cpp and rlsf_state.cpp.
+  void CollectRollout();
   void RecordStep(int t, std::span<const double> env_actions,
                   std::span<const envs::Transition> transitions);
   void AskForFeedback(std::int64_t first_trajectory_id);
   void FitClassifier();
+  InferredCost Relabel();
+  MetricsRow IterationMetrics(const InferredCost& inferred, double learner_limit) const;
   void WriteQueryRows(std::span<const cost_learning::SegmentQuery> queries,
                       std::span<const std::uint8_t> labels);
 
