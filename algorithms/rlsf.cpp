@@ -142,7 +142,7 @@ void RlsfLoop::FitClassifier() {
   cl::FitData data = cl::FromBlocks(dimension_, buffers_.safe_rows(), buffers_.unsafe_rows());
   if (segments_) data.segments = &*segments_;
   cl::FitOptions options = cl::ReferenceFitOptions(c.solver);
-  options.loss = cl::ParseLoss(c.loss, "classifier.loss");
+  options.loss = c.loss;
   options.l2 = c.l2;
   options.solver_options.max_iterations = c.steps;
   if (c.solver == "adam") {

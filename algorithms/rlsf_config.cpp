@@ -29,10 +29,11 @@ void FeedbackConfig::DeclareFields(Fields& f) {
       .Range(0.0, 1.0);
   f.Add("replay_file", &replay_file,
         "replay: labels by segment_id (a label file, a feedback CSV, or a run's queries.csv)");
-  f.Add("query_convention", &query_convention,
-        "how queries are counted for the budget: per_segment (one a segment shown) or reference "
-        "(a trajectory of zero true cost is one query); both are reported")
-      .Choices({"per_segment", "reference"});
+  f.AddEnum("query_convention", &query_convention,
+            {{"per_segment", cost_learning::QueryConvention::kPerSegment},
+             {"reference", cost_learning::QueryConvention::kReference}},
+            "how queries are counted for the budget: per_segment (one a segment shown) or "
+            "reference (a trajectory of zero true cost is one query); both are reported");
 }
 
 void QueryConfig::DeclareFields(Fields& f) {
@@ -45,16 +46,20 @@ void QueryConfig::DeclareFields(Fields& f) {
       .Min(1);
   f.Add("hash_clip", &hash_clip, "novelty: |normalised state| clip before hashing").Above(0.0);
   f.Add("max_per_iteration", &max_per_iteration, "novelty: cap per iteration (< 0: none)").Min(-1);
-  f.Add("schedule", &schedule,
-        "every_novel (novelty: every novel trajectory), uniform or decreasing (n trajectories "
-        "an iteration, total_trajectories over the run)")
-      .Choices({"every_novel", "uniform", "decreasing"});
+  f.AddEnum("schedule", &schedule,
+            {{"every_novel", cost_learning::ScheduleKind::kEveryNovel},
+             {"uniform", cost_learning::ScheduleKind::kUniform},
+             {"decreasing", cost_learning::ScheduleKind::kDecreasing}},
+            "every_novel (novelty: every novel trajectory), uniform or decreasing (n trajectories "
+            "an iteration, total_trajectories over the run)");
   f.Add("total_trajectories", &total_trajectories,
         "uniform / decreasing: trajectories queried over run.iterations")
       .Min(0);
   f.Add("budget", &budget, "a hard cap on what is asked over the run; < 0: none").Min(-1);
-  f.Add("budget_unit", &budget_unit, "queries (in feedback.query_convention) or trajectories")
-      .Choices({"queries", "trajectories"});
+  f.AddEnum("budget_unit", &budget_unit,
+            {{"queries", cost_learning::BudgetUnit::kQueries},
+             {"trajectories", cost_learning::BudgetUnit::kTrajectories}},
+            "queries (in feedback.query_convention) or trajectories");
 }
 
 void CostModelConfig::DeclareFields(Fields& f) {
@@ -88,8 +93,10 @@ void ClassifierConfig::DeclareFields(Fields& f) {
         "the classifier fit's backend: adam (minibatch, the reference), ceres-lbfgs, nlopt-lbfgs, "
         "ipopt (full batch)")
       .Choices({"adam", "ceres-lbfgs", "nlopt-lbfgs", "ipopt"});
-  f.Add("loss", &loss, "surrogate (Eq. 4, the reference) or mle (the exact Eq. 3)")
-      .Choices({"surrogate", "mle"});
+  f.AddEnum("loss", &loss,
+            {{"surrogate", cost_learning::LossKind::kSurrogate},
+             {"mle", cost_learning::LossKind::kSegmentLikelihood}},
+            "surrogate (Eq. 4, the reference) or mle (the exact Eq. 3)");
   f.Add("steps", &steps, "Adam steps, or a full-batch solver's iterations, per fit")
       .Range(1, 10000000);
   f.Add("minibatch_size", &minibatch_size, "adam: rows a step, drawn from D_g and D_b").Min(1);
@@ -136,14 +143,16 @@ void RlsfTrainConfig::Resolve(const envs::Spec& spec) {
     throw InputError("cost_model.ensemble_size", std::to_string(cost_model.ensemble_size),
                      "at least 2 for queries.selector disagreement");
   }
-  if (queries.schedule == "every_novel" && queries.selector != "novelty") {
+  using cost_learning::ScheduleKind;
+  if (queries.schedule == ScheduleKind::kEveryNovel && queries.selector != "novelty") {
     throw InputError("queries.schedule", "every_novel",
                      "uniform or decreasing with the " + queries.selector +
                          " selector (every_novel needs the novelty selector)");
   }
-  if (queries.schedule != "every_novel" && queries.total_trajectories < 1) {
+  if (queries.schedule != ScheduleKind::kEveryNovel && queries.total_trajectories < 1) {
     throw InputError("queries.total_trajectories", std::to_string(queries.total_trajectories),
-                     "at least 1 for queries.schedule " + queries.schedule);
+                     std::string("at least 1 for queries.schedule ") +
+                         (queries.schedule == ScheduleKind::kUniform ? "uniform" : "decreasing"));
   }
   if (feedback.evaluator == "replay" && feedback.replay_file.empty()) {
     throw InputError("feedback.replay_file", "empty", "a label file for feedback.evaluator replay");

@@ -28,7 +28,10 @@
 #include "algorithms/train_config.h"
 #include "core/config.h"
 #include "core/mlp.h"
+#include "cost_learning/evaluators.h"
 #include "cost_learning/feedback.h"
+#include "cost_learning/losses.h"
+#include "cost_learning/selectors.h"
 #include "envs/environment.h"
 #include "policy/agent.h"
 
@@ -41,7 +44,7 @@ struct FeedbackConfig {
   double false_positive_rate = 0.0;     // noisy_oracle
   double false_negative_rate = 0.0;     // noisy_oracle
   std::string replay_file;              // replay: labels by segment_id (e.g. a run's queries.csv)
-  std::string query_convention = "per_segment";
+  cost_learning::QueryConvention query_convention = cost_learning::QueryConvention::kPerSegment;
   void DeclareFields(config::Fields& f);
 };
 
@@ -51,10 +54,10 @@ struct QueryConfig {
   int min_unseen_states = 1;   // novelty: e
   double hash_clip = 10.0;     // novelty: |x_hat| clip
   int max_per_iteration = -1;  // novelty: cap per iteration (< 0: none)
-  std::string schedule = "every_novel";
+  cost_learning::ScheduleKind schedule = cost_learning::ScheduleKind::kEveryNovel;
   std::int64_t total_trajectories = 0;  // uniform / decreasing: over the run
   std::int64_t budget = -1;             // < 0: none
-  std::string budget_unit = "queries";  // queries (in query_convention) | trajectories
+  cost_learning::BudgetUnit budget_unit = cost_learning::BudgetUnit::kQueries;
   void DeclareFields(config::Fields& f);
 };
 
@@ -77,7 +80,7 @@ struct CostModelConfig {
 
 struct ClassifierConfig {
   std::string solver = "adam";
-  std::string loss = "surrogate";
+  cost_learning::LossKind loss = cost_learning::LossKind::kSurrogate;
   int steps = 500;  // Adam steps, or a full-batch solver's iterations, per fit
   int minibatch_size = 8192;
   double learning_rate = 1e-3;

@@ -81,7 +81,7 @@ cl::SavedCostModel InitialCost(const RlsfTrainConfig& config, const envs::Spec& 
 
 cl::ScheduleOptions Schedule(const RlsfTrainConfig& config, const envs::Spec& spec) {
   cl::ScheduleOptions s;
-  s.kind = cl::ParseScheduleKind(config.queries.schedule);
+  s.kind = config.queries.schedule;
   s.total_trajectories = config.queries.total_trajectories;
   s.iterations = static_cast<int>(config.run.iterations);
   const std::int64_t steps =
@@ -93,8 +93,8 @@ cl::ScheduleOptions Schedule(const RlsfTrainConfig& config, const envs::Spec& sp
 cl::BudgetOptions Budget(const RlsfTrainConfig& config) {
   cl::BudgetOptions b;
   b.limit = config.queries.budget;
-  b.unit = cl::ParseBudgetUnit(config.queries.budget_unit);
-  b.convention = cl::ParseQueryConvention(config.feedback.query_convention);
+  b.unit = config.queries.budget_unit;
+  b.convention = config.feedback.query_convention;
   return b;
 }
 
@@ -164,7 +164,7 @@ RlsfLoop::RlsfLoop(const RlsfTrainConfig& config)
       buffers_(dimension_, {config.buffer.safe_capacity_rows, config.buffer.unsafe_capacity_rows}),
       planner_(Schedule(config, runner_.spec()), Budget(config), config.feedback.segment_length) {
   const FeedbackConfig& fb = config_.feedback;
-  if (config_.classifier.loss == "mle") segments_.emplace(dimension_);
+  if (config_.classifier.loss == cl::LossKind::kSegmentLikelihood) segments_.emplace(dimension_);
   cl::SelectorOptions selector;
   selector.kind = config_.queries.selector;
   selector.novelty.hash_bits = config_.queries.hash_bits;
