@@ -76,6 +76,7 @@ foreach(module core solvers envs cost_learning policy algorithms experiments the
     add_subdirectory(${module})
   endif()
 endforeach()
+rlsf_check_module_graph()
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()

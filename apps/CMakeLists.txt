@@ -11,3 +11,11 @@ target_link_libraries(rlsf PRIVATE PkgConfig::CAIRO)
 # rlsf export: notebooks and PNG plots of run and sweep folders (notebooks_export/).
 target_sources(rlsf PRIVATE export_commands.cpp)
 target_link_libraries(rlsf PRIVATE rlsf_notebooks_export)
+# rlsf --version: the version and the options this binary was built with.
+set(rlsf_build_options "build ${CMAKE_BUILD_TYPE}, ${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
+foreach(option RLSF_WITH_CERES RLSF_WITH_NLOPT RLSF_WITH_IPOPT RLSF_WITH_MUJOCO RLSF_WITH_BOX2D
+               RLSF_WITH_MPI RLSF_NATIVE)
+  string(APPEND rlsf_build_options ", ${option}=$<IF:$<BOOL:${${option}}>,ON,OFF>")
+endforeach()
+target_compile_definitions(rlsf PRIVATE RLSF_VERSION="${PROJECT_VERSION}"
+                                        RLSF_BUILD_OPTIONS="${rlsf_build_options}")

@@ -1,3 +1,7 @@
+// The MLP of core/mlp.h: flat parameters, batched forward and backward passes in float over
+// workspaces allocated once, the thread split of a batch, initialisation and serialisation. One
+// concept, a little over 700 lines: the passes share their workspace layout, which splitting them
+// across files would scatter.
 #include "core/mlp.h"
 
 #include <Eigen/Core>

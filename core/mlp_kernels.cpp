@@ -1,3 +1,8 @@
+// The matrix kernels of the network core (core/mlp_kernels.h): packed GEMM for the forward and
+// backward products, each with an AVX-512, an AVX2/FMA and a portable path, and the fused
+// bias/activation passes. One concept, longer than 700 lines: the three instruction-set paths of
+// each product must stay side by side so that a change to one is made to the others (they are
+// checked against each other and against Eigen in tests/core/mlp_test.cpp).
 #include "core/mlp_kernels.h"
 
 #include <Eigen/Core>

@@ -29,3 +29,11 @@ if(TARGET rlsf)
                    $<TARGET_FILE:rlsf> ${PROJECT_SOURCE_DIR})
   set_tests_properties(apps_sweep_configs PROPERTIES TIMEOUT 120 LABELS sweep)
 endif()
+
+# rlsf --version names the version and the build's options.
+if(TARGET rlsf)
+  add_test(NAME apps_version
+           COMMAND sh ${PROJECT_SOURCE_DIR}/tests/envs/check_cli.sh ok
+                   "rlsf ${PROJECT_VERSION} (build .*RLSF_WITH_MUJOCO=" $<TARGET_FILE:rlsf> --version)
+  set_tests_properties(apps_version PROPERTIES TIMEOUT 30)
+endif()
