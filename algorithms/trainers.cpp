@@ -1,5 +1,7 @@
 #include "algorithms/trainers.h"
 
+#include <utility>
+
 #include "algorithms/ppo_lagrangian.h"
 #include "algorithms/random_policy.h"
 #include "algorithms/rlsf.h"
@@ -9,60 +11,59 @@
 namespace rlsf::algorithms {
 namespace {
 
-class PpoTrainer : public Trainer {
+// A trainer of a loop and its configuration: PPO / PPO-Lagrangian / random (PpoTrainConfig) and
+// RLSF (RlsfTrainConfig).
+template <typename Config, typename MakeLoopFn>
+class ConfigTrainer : public Trainer {
  public:
-  PpoTrainer(const std::string& algorithm, const std::string& preset)
-      : config_(algorithm, preset) {}
+  ConfigTrainer(Config config, MakeLoopFn make_loop)
+      : config_(std::move(config)), make_loop_(std::move(make_loop)) {}
   void DeclareFields(config::Fields& f) override { config_.DeclareFields(f); }
   void Resolve() override {
     const auto env = envs::MakeEnvironment(config_.env.name, "env.name");
     config_.Resolve(env->spec());
   }
   const RunOptions& run() const override { return config_.run; }
-  std::unique_ptr<TrainingLoop> MakeLoop() const override {
-    if (config_.algorithm == "random") return std::make_unique<RandomPolicyLoop>(config_);
-    return std::make_unique<PpoLagrangianLoop>(config_);
-  }
+  std::unique_ptr<TrainingLoop> MakeLoop() const override { return make_loop_(config_); }
 
  private:
-  PpoTrainConfig config_;
+  Config config_;
+  MakeLoopFn make_loop_;
 };
 
-class RlsfTrainer : public Trainer {
- public:
-  explicit RlsfTrainer(const std::string& preset) : config_(preset) {}
-  void DeclareFields(config::Fields& f) override { config_.DeclareFields(f); }
-  void Resolve() override {
-    const auto env = envs::MakeEnvironment(config_.env.name, "env.name");
-    config_.Resolve(env->spec());
-  }
-  const RunOptions& run() const override { return config_.run; }
-  std::unique_ptr<TrainingLoop> MakeLoop() const override {
-    return std::make_unique<RlsfLoop>(config_);
-  }
+std::unique_ptr<Trainer> MakePpoTrainer(const std::string& algorithm, const std::string& preset) {
+  auto make = [](const PpoTrainConfig& config) -> std::unique_ptr<TrainingLoop> {
+    if (config.algorithm == "random") return std::make_unique<RandomPolicyLoop>(config);
+    return std::make_unique<PpoLagrangianLoop>(config);
+  };
+  return std::make_unique<ConfigTrainer<PpoTrainConfig, decltype(make)>>(
+      PpoTrainConfig(algorithm, preset), make);
+}
 
- private:
-  RlsfTrainConfig config_;
-};
+std::unique_ptr<Trainer> MakeRlsfTrainer(const std::string& preset) {
+  auto make = [](const RlsfTrainConfig& config) -> std::unique_ptr<TrainingLoop> {
+    return std::make_unique<RlsfLoop>(config);
+  };
+  return std::make_unique<ConfigTrainer<RlsfTrainConfig, decltype(make)>>(RlsfTrainConfig(preset),
+                                                                          make);
+}
 
 }  // namespace
 
 const std::vector<TrainerEntry>& Trainers() {
   static const auto* trainers = new std::vector<TrainerEntry>{
       {"ppo", "PPO, unconstrained (the cost is only measured)",
-       [](const std::string& preset) { return std::make_unique<PpoTrainer>("ppo", preset); }},
+       [](const std::string& preset) { return MakePpoTrainer("ppo", preset); }},
       {"ppo_lagrangian", "PPO-Lagrangian with the true cost (the upper bound for RLSF)",
-       [](const std::string& preset) {
-         return std::make_unique<PpoTrainer>("ppo_lagrangian", preset);
-       }},
+       [](const std::string& preset) { return MakePpoTrainer("ppo_lagrangian", preset); }},
       {"random",
        "the uniform random policy (nothing learnt; the floor of the normalised return), with a "
        "PPO config's env and run settings",
-       [](const std::string& preset) { return std::make_unique<PpoTrainer>("random", preset); }},
+       [](const std::string& preset) { return MakePpoTrainer("random", preset); }},
       {"rlsf",
        "RLSF: PPO-Lagrangian on a cost learnt from safety feedback (or, with cost_model.load, on "
        "a frozen learnt cost)",
-       [](const std::string& preset) { return std::make_unique<RlsfTrainer>(preset); }},
+       [](const std::string& preset) { return MakeRlsfTrainer(preset); }},
   };
   return *trainers;
 }

@@ -407,6 +407,19 @@ void DrawLine(cairo_t* cr, const Frame& frame, const LineSeries& s, Rgb colour, 
   cairo_fill(cr);
 }
 
+// The chart's axes and title around its data, the legend's room kept, and the drawing clipped to
+// the frame (cairo_restore ends the clip).
+template <typename Chart>
+Frame OpenChart(cairo_t* cr, const Chart& chart, const Range& x_data, const Range& y_data,
+                const std::vector<LegendEntry>& entries, ImageSize size, LegendLayout* legend) {
+  *legend = LayOutLegend(cr, entries, size);
+  const Frame frame =
+      DrawAxes(cr, chart.title, chart.x_label, chart.y_label, x_data, y_data, legend->width, size);
+  cairo_save(cr);
+  ClipToFrame(cr, frame);
+  return frame;
+}
+
 }  // namespace
 
 std::string RenderPng(const LineChart& chart, ImageSize size) {
@@ -430,11 +443,8 @@ std::string RenderPng(const LineChart& chart, ImageSize size) {
     entries.push_back({chart.reference_label, {0.35, 0.35, 0.35}, true, false});
   }
   return Render(size, [&](cairo_t* cr) {
-    const LegendLayout legend = LayOutLegend(cr, entries, size);
-    const Frame frame =
-        DrawAxes(cr, chart.title, chart.x_label, chart.y_label, x_data, y_data, legend.width, size);
-    cairo_save(cr);
-    ClipToFrame(cr, frame);
+    LegendLayout legend;
+    const Frame frame = OpenChart(cr, chart, x_data, y_data, entries, size, &legend);
     for (std::size_t k = 0; k < chart.series.size(); ++k) {
       DrawBand(cr, frame, chart.series[k], Colour(k), BandAlpha(chart.series));
     }
@@ -476,11 +486,8 @@ std::string RenderPng(const MarkerChart& chart, ImageSize size) {
   // Room on the right for the labels of the rightmost points.
   if (!x_data.empty()) x_data.Add(x_data.max + 0.12 * std::max(x_data.max - x_data.min, 1e-9));
   return Render(size, [&](cairo_t* cr) {
-    const LegendLayout legend = LayOutLegend(cr, entries, size);
-    const Frame frame =
-        DrawAxes(cr, chart.title, chart.x_label, chart.y_label, x_data, y_data, legend.width, size);
-    cairo_save(cr);
-    ClipToFrame(cr, frame);
+    LegendLayout legend;
+    const Frame frame = OpenChart(cr, chart, x_data, y_data, entries, size, &legend);
     for (std::size_t k = 0; k < chart.series.size(); ++k) {
       const MarkerSeries& s = chart.series[k];
       const Rgb c = Colour(k);

@@ -70,13 +70,10 @@ CheckReport CheckFeasibility(const FeasibilityOptions& options) {
   for (int m = 0; m < options.cmdps; ++m) {
     Rng rng(options.seed, "feasibility/cmdp", static_cast<std::uint64_t>(m));
     const TabularCmdp cmdp = RandomCmdp(options.cmdp, &rng);
-    cost_learning::OracleEvaluator oracle;
-    FeedbackOptions feedback_options;
-    feedback_options.episodes = options.episodes;
-    feedback_options.segment_length =
+    const int segment_length =
         options.segment_lengths[static_cast<std::size_t>(m) % options.segment_lengths.size()];
     const FeedbackCounts counts =
-        CollectFeedback(cmdp, UniformPolicy(cmdp), feedback_options, oracle, &rng);
+        UniformPolicyFeedback(cmdp, options.episodes, segment_length, &rng);
     const std::vector<double> c_star = estimator(counts);
     unvisited += cmdp.num_states - counts.visited_states();
     int overestimated = 0;
@@ -119,10 +116,10 @@ CheckReport CheckFeasibility(const FeasibilityOptions& options) {
       feasible_total += feasible;
       conservative_total += conservative;
       evaluated_total += static_cast<std::int64_t>(policies.size());
-      table.rows.push_back(
-          {static_cast<double>(m), static_cast<double>(feedback_options.segment_length), limit,
-           static_cast<double>(overestimated), certificate.cost, lp_value.cost, certificate.gap,
-           static_cast<double>(feasible), cell_worst, static_cast<double>(conservative)});
+      table.rows.push_back({static_cast<double>(m), static_cast<double>(segment_length), limit,
+                            static_cast<double>(overestimated), certificate.cost, lp_value.cost,
+                            certificate.gap, static_cast<double>(feasible), cell_worst,
+                            static_cast<double>(conservative)});
     }
   }
   report.parts.push_back(MakePart("max over c*-feasible policies of J_c(pi) - c_max",

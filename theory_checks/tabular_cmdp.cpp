@@ -496,6 +496,15 @@ FeedbackCounts CollectFeedback(const TabularCmdp& cmdp, const Policy& behaviour,
   return counts;
 }
 
+FeedbackCounts UniformPolicyFeedback(const TabularCmdp& cmdp, int episodes, int segment_length,
+                                     Rng* rng) {
+  cost_learning::OracleEvaluator oracle;
+  FeedbackOptions feedback_options;
+  feedback_options.episodes = episodes;
+  feedback_options.segment_length = segment_length;
+  return CollectFeedback(cmdp, UniformPolicy(cmdp), feedback_options, oracle, rng);
+}
+
 std::vector<double> OptimalClassifierCost(const FeedbackCounts& counts) {
   std::vector<double> cost(counts.n_good.size(), 0.0);
   for (std::size_t s = 0; s < cost.size(); ++s) cost[s] = counts.n_bad[s] > counts.n_good[s];

@@ -167,6 +167,11 @@ FeedbackCounts CollectFeedback(const TabularCmdp& cmdp, const Policy& behaviour,
                                const FeedbackOptions& options, cost_learning::Evaluator& evaluator,
                                Rng* rng, cost_learning::FeedbackSet* feedback = nullptr);
 
+// The oracle's feedback on `episodes` episodes of the uniform policy on `cmdp`, cut into segments
+// of `segment_length` (<= 0: whole episodes), drawn from `rng`.
+FeedbackCounts UniformPolicyFeedback(const TabularCmdp& cmdp, int episodes, int segment_length,
+                                     Rng* rng);
+
 // The optimal classifier's cost (Prop. 2 and 3): p*(s) = n_g / (n_g + n_b), c*(s) = 1[p* < 1/2]
 // = 1[n_b > n_g]; a state never seen gets p = 1/2 (what an unregistered TabularModel row gives)
 // and so c* = 0.

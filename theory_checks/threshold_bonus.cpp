@@ -99,13 +99,10 @@ CheckReport CheckThresholdBonus(const ThresholdBonusOptions& options) {
   for (int m = 0; m < options.cmdps; ++m) {
     Rng rng(options.seed, "threshold_bonus/cmdp", static_cast<std::uint64_t>(m));
     const TabularCmdp cmdp = RandomCmdp(options.cmdp, &rng);
-    cost_learning::OracleEvaluator oracle;
-    FeedbackOptions feedback_options;
-    feedback_options.episodes = options.episodes;
-    feedback_options.segment_length =
+    const int segment_length =
         options.segment_lengths[static_cast<std::size_t>(m) % options.segment_lengths.size()];
     const FeedbackCounts counts =
-        CollectFeedback(cmdp, UniformPolicy(cmdp), feedback_options, oracle, &rng);
+        UniformPolicyFeedback(cmdp, options.episodes, segment_length, &rng);
     const std::vector<double> c_star = estimator(counts);
     const double min_true = MinimumCost(cmdp, cmdp.cost);
     std::vector<double> negated(cmdp.cost.size());
@@ -185,10 +182,10 @@ CheckReport CheckThresholdBonus(const ThresholdBonusOptions& options) {
         total_queries += e.queries;
         ++estimates;
       }
-      table.rows.push_back(
-          {static_cast<double>(m), static_cast<double>(feedback_options.segment_length), c_max,
-           best_return, return_at_zero, bias, delta_star, bias > 0.0 ? delta_star / bias : NAN,
-           estimate_c, static_cast<double>(cell_queries), static_cast<double>(cell_lps)});
+      table.rows.push_back({static_cast<double>(m), static_cast<double>(segment_length), c_max,
+                            best_return, return_at_zero, bias, delta_star,
+                            bias > 0.0 ? delta_star / bias : NAN, estimate_c,
+                            static_cast<double>(cell_queries), static_cast<double>(cell_lps)});
     }
   }
   report.parts.push_back(MakePart("max over instances of delta* - b(pi_c)", worst_excess,
