@@ -17,8 +17,9 @@ namespace {
 
 // Figures of results.md beyond the three every run reports, when some run has them.
 const std::vector<std::string> kTableMetrics = {"episode_return", "episode_cost", "violation_rate"};
-const std::vector<std::string> kOptionalTableMetrics = {"inferred_cost", "queries",
-                                                        "classifier_accuracy", "wall_seconds"};
+const std::vector<std::string> kOptionalTableMetrics = {
+    "return_last10", "violation_rate_last10", "inferred_cost",
+    "queries",       "classifier_accuracy",   "wall_seconds"};
 
 std::string CsvCell(const std::string& text) {
   if (text.find_first_of(",\"\n") == std::string::npos) return text;
@@ -39,6 +40,18 @@ std::string MarkdownCell(std::string text) {
   std::string escaped;
   for (char c : text) escaped += c == '|' ? std::string("\\|") : std::string(1, c);
   return escaped;
+}
+
+// The run's return and violation rate as the paper table defines them (the means of its last 10
+// iterations: the last one alone is one rollout's noise), beside summary.json's final figures.
+void AddTailMeans(const std::string& run_path, OrderedJson* summary) {
+  try {
+    const PaperRun run = ReadPaperRun(run_path, *summary);
+    (*summary)["return_last10"] = run.episode_return;
+    (*summary)["violation_rate_last10"] = run.violation_rate;
+  } catch (const InputError&) {
+    // A metrics.csv that cannot be read: the summary's figures stand alone.
+  }
 }
 
 }  // namespace
@@ -69,6 +82,7 @@ ResultCounts WriteResults(const RunContext& context, const std::vector<int>& out
   const std::size_t fixed_columns = columns.size();
   for (std::size_t r = 0; r < runs.size(); ++r) {
     summaries.push_back(FinishedSummary(context.out + "/" + runs[r].name));
+    if (summaries.back()) AddTailMeans(context.out + "/" + runs[r].name, &*summaries.back());
     if (summaries.back()) {
       statuses.push_back("ok");
       ++counts.ok;

@@ -1,7 +1,8 @@
 #pragma once
 // A sweep's results, rewritten from its run folders at the end of every invocation:
-//   results.csv  one row a run: its name, status (ok, failed, incomplete), seed, grid values and
-//                every number of its summary.json
+//   results.csv  one row a run: its name, status (ok, failed, incomplete), seed, grid values,
+//                every number of its summary.json, and return_last10, violation_rate_last10 (the
+//                means of its last 10 iterations in metrics.csv, as the paper table defines them)
 //   results.md   one row a cell: the grid values, finished seeds of all, and the mean ± std over
 //                the finished seeds of the return, cost and violation rate (and, when some run
 //                has them, inferred cost, queries, classifier accuracy, wall time)

@@ -62,6 +62,15 @@ TEST(WriteResults, FinishedRunsAreAveragedTheOthersListed) {
   EXPECT_NE(md.find("| 1 | 2/2 | 2 ± 1.414 | 1 ± 1.414 | 0.2 ± 0.1414 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| 2 | 0/2 | n/a | n/a | n/a |"), std::string::npos) << md;
   EXPECT_EQ(md.find("100"), std::string::npos) << "an unfinished run was counted: " << md;
+  // With metrics.csv, the means of the last 10 iterations beside the final figures.
+  std::ofstream metrics(out + "/" + runs[0].name + "/metrics.csv");
+  metrics << "iteration,env_steps,episode_return,violation_rate\n";
+  for (int i = 1; i <= 12; ++i) metrics << i << ",100," << i << ",0\n";
+  metrics.close();
+  WriteResults(context, {kOk, kOk, kInterrupted, kFailed});
+  const std::string with_tail = Read(out + "/results.csv");
+  EXPECT_NE(with_tail.find("return_last10"), std::string::npos) << with_tail;
+  EXPECT_NE(with_tail.find(",7.5,"), std::string::npos) << with_tail;  // (3 + ... + 12) / 10
   fs::remove_all(out);
 }
 
