@@ -5,4 +5,6 @@ rlsf_add_library(rlsf_cost_learning
     evaluators.cpp buffers.cpp novelty.cpp selectors.cpp
     # models, losses and the fitter
     losses.cpp cost_model.cpp fitter.cpp model_file.cpp
+    # the learning baselines' density-ratio classifier
+    density_ratio.cpp
   DEPS rlsf_solvers rlsf_core fmt::fmt)

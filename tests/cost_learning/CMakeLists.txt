@@ -16,3 +16,5 @@ if(TARGET rlsf)
                                           $<TARGET_FILE:rlsf>)
   set_tests_properties(cost_learning_cli PROPERTIES TIMEOUT 600)
 endif()
+rlsf_add_test(cost_learning_density_ratio_test SOURCES density_ratio_test.cpp
+              DEPS rlsf_cost_learning rlsf_testing)
