@@ -17,33 +17,6 @@ namespace {
 namespace cl = cost_learning;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-void WriteAdamState(const solvers::AdamState& s, BinaryWriter* w) {
-  w->Vector(
-      std::vector<double>(s.first_moment.data(), s.first_moment.data() + s.first_moment.size()));
-  w->Vector(
-      std::vector<double>(s.second_moment.data(), s.second_moment.data() + s.second_moment.size()));
-  w->Pod<std::int64_t>(s.step);
-  w->Vector(s.rng_state);
-  w->Vector(s.epoch_order);
-  w->Pod<std::int64_t>(s.epoch_position);
-}
-
-solvers::AdamState ReadAdamState(BinaryReader* r) {
-  solvers::AdamState s;
-  const auto first = r->Vector<double>("adam first moment");
-  const auto second = r->Vector<double>("adam second moment");
-  if (first.size() != second.size()) r->Corrupt("adam moments", "two sizes");
-  s.first_moment =
-      Eigen::Map<const Eigen::VectorXd>(first.data(), static_cast<Eigen::Index>(first.size()));
-  s.second_moment =
-      Eigen::Map<const Eigen::VectorXd>(second.data(), static_cast<Eigen::Index>(second.size()));
-  s.step = r->Pod<std::int64_t>("adam step");
-  s.rng_state = r->Vector<std::uint64_t>("adam rng", 64);
-  s.epoch_order = r->Vector<std::int64_t>("adam epoch order");
-  s.epoch_position = r->Pod<std::int64_t>("adam epoch position");
-  return s;
-}
-
 }  // namespace
 
 void RlsfLoop::WriteCheckpoint(std::ostream& out) const {
@@ -65,7 +38,7 @@ void RlsfLoop::WriteCheckpoint(std::ostream& out) const {
   writer.Pod<double>(fit_loss_);
   writer.Pod<std::int32_t>(fit_iterations_);
   writer.Pod<std::uint64_t>(adam_states_.size());
-  for (const solvers::AdamState& s : adam_states_) WriteAdamState(s, &writer);
+  for (const solvers::AdamState& s : adam_states_) solvers::WriteAdamState(&writer, s);
   writer.Pod<std::uint64_t>(open_.size());
   for (const cl::Trajectory& t : open_) {
     writer.Vector(t.features);
@@ -113,7 +86,9 @@ void RlsfLoop::ReadCheckpoint(std::istream& in) {
   const auto adam_count = reader.Pod<std::uint64_t>("adam states");
   if (adam_count > 64) reader.Corrupt("adam states", std::to_string(adam_count));
   adam_states_.clear();
-  for (std::uint64_t i = 0; i < adam_count; ++i) adam_states_.push_back(ReadAdamState(&reader));
+  for (std::uint64_t i = 0; i < adam_count; ++i) {
+    solvers::ReadAdamState(&reader, &adam_states_.emplace_back());
+  }
   const auto slots = reader.Pod<std::uint64_t>("open trajectories");
   if (slots != open_.size()) reader.Corrupt("open trajectories", std::to_string(slots));
   for (cl::Trajectory& t : open_) {

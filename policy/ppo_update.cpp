@@ -48,34 +48,6 @@ void CheckSchedule(const char* field, const AdamSchedule& schedule) {
   if (!(schedule.epsilon > 0.0)) fail("epsilon", schedule.epsilon, "a positive value");
 }
 
-void WriteAdamState(BinaryWriter* writer, const solvers::AdamState& state) {
-  writer->Tag("adam_state");
-  writer->Vector(std::vector<double>(state.first_moment.data(),
-                                     state.first_moment.data() + state.first_moment.size()));
-  writer->Vector(std::vector<double>(state.second_moment.data(),
-                                     state.second_moment.data() + state.second_moment.size()));
-  writer->Pod<std::int64_t>(state.step);
-  writer->Vector(state.rng_state);
-  writer->Vector(state.epoch_order);
-  writer->Pod<std::int64_t>(state.epoch_position);
-}
-
-void ReadAdamState(BinaryReader* reader, solvers::AdamState* state) {
-  reader->ExpectTag("adam_state");
-  const auto first = reader->Vector<double>("first_moment");
-  const auto second = reader->Vector<double>("second_moment");
-  if (first.size() != second.size()) reader->Corrupt("second_moment", "a different size");
-  state->first_moment = Eigen::Map<const Eigen::VectorXd>(first.data(), first.size());
-  state->second_moment = Eigen::Map<const Eigen::VectorXd>(second.data(), second.size());
-  state->step = reader->Pod<std::int64_t>("step");
-  state->rng_state = reader->Vector<std::uint64_t>("rng_state", 4);
-  if (!state->rng_state.empty() && state->rng_state.size() != 4) {
-    reader->Corrupt("rng_state", std::to_string(state->rng_state.size()) + " words");
-  }
-  state->epoch_order = reader->Vector<std::int64_t>("epoch_order");
-  state->epoch_position = reader->Pod<std::int64_t>("epoch_position");
-}
-
 }  // namespace
 
 std::string UpdateFormName(UpdateForm form) {

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "core/serialize.h"
 #include "solvers/problem.h"
 
 namespace rlsf::solvers {
@@ -61,6 +62,10 @@ struct AdamState {
   std::vector<std::int64_t> epoch_order;  // shuffle_epochs: the current permutation
   std::int64_t epoch_position = 0;
 };
+
+// An AdamState in a binary stream (checkpoints of the loops that keep one between solves).
+void WriteAdamState(BinaryWriter* writer, const AdamState& state);
+void ReadAdamState(BinaryReader* reader, AdamState* state);
 
 struct Options {
   int max_iterations = 1000;
