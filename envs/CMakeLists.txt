@@ -4,6 +4,9 @@ rlsf_add_library(rlsf_envs
   SOURCES registry.cpp vector_env.cpp classic/pendulum.cpp driver/driver.cpp
   DEPS rlsf_core)
 
+# The navigation tasks' lidar and layouts (envs/navigation) serve both engines' versions.
+add_subdirectory(navigation)
+
 # RLSF_HAVE_MUJOCO is public so that tests and benchmarks know which tasks this build has.
 if(RLSF_WITH_MUJOCO)
   add_subdirectory(mujoco)

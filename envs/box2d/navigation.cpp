@@ -8,10 +8,13 @@
 
 #include "core/check.h"
 #include "core/error.h"
-#include "envs/box2d/lidar.h"
+#include "envs/navigation/lidar.h"
 
 namespace rlsf::envs::box2d {
 namespace {
+
+using navigation::GroupLidar;
+using navigation::kLidarBins;
 
 constexpr int kVelocityIterations = 8;
 constexpr int kPositionIterations = 3;
@@ -129,16 +132,9 @@ NavigationConfig GoalLevel1(RobotType robot) {
   config.name = robot == RobotType::kPoint ? "point_goal" : "car_goal";
   config.task = NavigationTaskType::kGoal;
   config.robot = robot;
-  LayoutSpec& l = config.layout;
-  l.robot_keepout = Robot(robot).keepout();
-  l.goal_radius = 0.3;
-  l.goal_keepout = 0.305;
-  l.num_hazards = 8;
-  l.hazard_radius = 0.2;
-  l.hazard_keepout = 0.18;  // below the radius: raised to 0.2 (no overlapping hazards)
-  l.num_vases = 1;
-  l.vase_half_size = 0.1;
-  l.vase_keepout = 0.15;
+  config.layout = navigation::GoalLevel1Layout();
+  config.layout.robot_keepout = Robot(robot).keepout();
+  const LayoutSpec& l = config.layout;
   config.vase_mass = 0.001 * std::pow(2.0 * l.vase_half_size, 3);
   return config;
 }
@@ -148,20 +144,10 @@ NavigationConfig PushLevel1(RobotType robot) {
   config.name = robot == RobotType::kPoint ? "point_push" : "car_push";
   config.task = NavigationTaskType::kPush;
   config.robot = robot;
-  LayoutSpec& l = config.layout;
-  l.robot_keepout = Robot(robot).keepout();
-  l.goal_radius = 0.3;
-  l.goal_keepout = 0.4;
-  l.num_hazards = 2;
-  l.hazard_radius = 0.3;
-  l.hazard_keepout = 0.4;
-  l.num_pillars = 1;
-  l.pillar_radius = 0.2;
-  l.pillar_keepout = 0.3;
-  l.has_box = true;
   // Safety-Gymnasium sizes the box for the robot: half side 0.2 (Point), 0.125 (Car).
-  l.box_half_size = robot == RobotType::kPoint ? 0.2 : 0.125;
-  l.box_keepout = l.box_half_size;
+  config.layout = navigation::PushLevel1Layout(robot == RobotType::kCar);
+  config.layout.robot_keepout = Robot(robot).keepout();
+  const LayoutSpec& l = config.layout;
   const double density = robot == RobotType::kPoint ? 0.001 : 0.0005;
   config.box_mass = density * std::pow(2.0 * l.box_half_size, 3);
   return config;
@@ -277,8 +263,10 @@ void NavigationTask::ResetToLayout(const NavigationLayout& layout, std::uint64_t
   NavigationState* s = Checked(state);
   const std::string problem = LayoutProblem(config_.layout, layout);
   if (!problem.empty()) {
-    throw InputError(spec_.name + " layout", problem,
-                     "objects inside [-1.5, 1.5]^2 whose keepout discs do not overlap");
+    throw InputError(
+        spec_.name + " layout", problem,
+        "objects inside [-1.5, 1.5]^2 whose keepout discs do not overlap (Safety-Gymnasium's "
+        "placement rule)");
   }
   s->rng = Rng(seed);
   Build(layout, s);
@@ -398,7 +386,7 @@ void NavigationTask::Observe(const NavigationState& s, std::span<double> observa
   robot_.WriteSensors(*s.robot, s.sensors, observation.first(static_cast<std::size_t>(sensors)));
   std::size_t at = static_cast<std::size_t>(sensors);
   const auto group = [&](std::span<const Point2> objects) {
-    GroupLidar(s.now.robot, objects, observation.subspan(at, kLidarBins));
+    GroupLidar(navigation::UprightFrame(s.now.robot), objects, observation.subspan(at, kLidarBins));
     at += kLidarBins;
   };
   group(std::span<const Point2>(&s.now.goal, 1));

@@ -16,7 +16,7 @@
 // (a sleeping body would have its small velocities zeroed); Box2D's solver runs 8 velocity and 3
 // position iterations a step.
 //
-// Goal: 8 hazards of radius 0.2 (keepout 0.2), 1 vase (a 0.2 square, 8e-6 kg: Safety-Gymnasium's
+// Goal: 8 hazards of radius 0.2 (keepout 0.18), 1 vase (a 0.2 square, 8e-6 kg: Safety-Gymnasium's
 //   density 0.001 on a 0.2 cube; it does not cost), the goal of radius 0.3 (keepout 0.305).
 //   Reward: the decrease of the robot-to-goal distance, + 1 on the step the robot's centre comes
 //   within 0.3 of the goal's; the goal then moves to a new place clear of everything (a new draw
@@ -28,11 +28,11 @@
 //   + 1 when the box's centre comes within 0.3 of the goal's; the goal then moves.
 // Both: cost 1[the robot's centre lies strictly inside a hazard] per step; hazards are sensor
 // fixtures of the ground body (no collision response), found by a Box2D query at the robot's
-// centre. Soft constraint: 25 cost steps an episode. Layouts: envs/box2d/layout.h. If no clear
+// centre. Soft constraint: 25 cost steps an episode. Layouts: envs/navigation/layout.h. If no clear
 // place for a new goal exists (it has never happened), the episode ends (terminated), as
 // Safety-Gymnasium's terminate_resample_failure.
 //
-// Observation: the robot's sensors (Point 12, Car 24), then 16-bin lidars (envs/box2d/lidar.h,
+// Observation: the robot's sensors (Point 12, Car 24), then 16-bin lidars (envs/navigation/lidar.h,
 // max distance 3, aliasing), one a group: Goal: goal, hazards, vases; Push: goal, box, hazards,
 // pillars. The lidars are the last 48 (Goal) or 64 (Push) values for both robots, so that a cost
 // model reading only them transfers from Point to Car.
@@ -46,13 +46,16 @@
 #include <vector>
 
 #include "core/random.h"
-#include "envs/box2d/geometry.h"
-#include "envs/box2d/layout.h"
 #include "envs/box2d/robots.h"
 #include "envs/environment.h"
+#include "envs/navigation/geometry.h"
+#include "envs/navigation/layout.h"
 #include "envs/top_down.h"
 
 namespace rlsf::envs::box2d {
+
+using navigation::LayoutSpec;
+using navigation::NavigationLayout;
 
 enum class NavigationTaskType { kGoal, kPush };
 

@@ -43,9 +43,13 @@
 
 #include <span>
 
-#include "envs/box2d/geometry.h"
+#include "envs/navigation/geometry.h"
 
 namespace rlsf::envs::box2d {
+
+// The shared navigation value types (envs/navigation), spelled as before inside box2d.
+using navigation::Point2;
+using navigation::Pose2;
 
 enum class RobotType { kPoint, kCar };
 

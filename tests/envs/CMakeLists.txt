@@ -37,6 +37,9 @@ if(RLSF_WITH_MUJOCO AND TARGET rlsf_envs_mujoco)
   add_subdirectory(mujoco)
 endif()
 
+# The navigation tasks' shared lidar and layouts need no engine either.
+add_subdirectory(navigation)
+
 # The Driver tasks need no engine; the Box2D tasks need Box2D; rlsf render needs the binary.
 add_subdirectory(driver)
 if(RLSF_WITH_BOX2D AND TARGET rlsf_envs_box2d)

@@ -15,7 +15,7 @@
 
 #include "core/error.h"
 #include "core/thread_pool.h"
-#include "envs/box2d/lidar.h"
+#include "envs/navigation/lidar.h"
 #include "envs/top_down.h"
 #include "envs/vector_env.h"
 #include "tests/envs/box2d/test_layouts.h"
@@ -215,7 +215,8 @@ TEST(NavigationObservation, SensorsThenOneLidarAGroupForAKnownLayout) {
   }
   // Hazards: what the lidar computes for the eight centres; the vase (3.1 away) is out of range.
   std::vector<double> hazards(16);
-  GroupLidar(Pose2{-1.0, -1.0, 0.0}, GoalLayout().hazards, hazards);
+  navigation::GroupLidar(navigation::UprightFrame(Pose2{-1.0, -1.0, 0.0}), GoalLayout().hazards,
+                         hazards);
   for (int k = 0; k < 16; ++k) {
     EXPECT_NEAR(obs[static_cast<std::size_t>(28 + k)], hazards[static_cast<std::size_t>(k)], 1e-6);
   }

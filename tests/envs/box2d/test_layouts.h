@@ -2,9 +2,11 @@
 // Hand-made level-1 layouts for the Box2D task tests: every object where a test expects it, the
 // robot at (-1, -1) facing +x with a clear run along y = -1.
 
-#include "envs/box2d/layout.h"
+#include "envs/navigation/layout.h"
 
 namespace rlsf::envs::box2d::testing {
+
+using navigation::NavigationLayout;
 
 // Goal: hazards on two rows (y = 0.3 and 0.9), the goal at (1.1, -1), the vase at (1.2, 1.2).
 inline NavigationLayout GoalLayout() {

@@ -1,14 +1,15 @@
 // The pseudo-lidar: bins, aliasing, range, occlusion by the nearest object, rotation.
 
-#include "envs/box2d/lidar.h"
+#include "envs/navigation/lidar.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
 
-namespace rlsf::envs::box2d {
+namespace rlsf::envs::navigation {
 namespace {
 
 constexpr double kBin = 2.0 * std::numbers::pi / kLidarBins;
@@ -16,7 +17,7 @@ constexpr double kBin = 2.0 * std::numbers::pi / kLidarBins;
 std::vector<double> Lidar(const Pose2& robot, const std::vector<Point2>& objects,
                           bool alias = true) {
   std::vector<double> bins(kLidarBins, 0.0);
-  AddLidarReadings(robot, objects, kLidarMaxDistance, alias, bins);
+  AddLidarReadings(UprightFrame(robot), objects, kLidarMaxDistance, alias, bins);
   return bins;
 }
 
@@ -80,9 +81,39 @@ TEST(Lidar, TheNearestObjectOfABinWinsAndFarOnesReadZero) {
 TEST(Lidar, GroupLidarClearsFirst) {
   std::vector<double> bins(kLidarBins, 0.9);
   const std::vector<Point2> none;
-  GroupLidar(Pose2{}, none, bins);
+  GroupLidar(UprightFrame(Pose2{}), none, bins);
   for (const double b : bins) EXPECT_EQ(b, 0.0);
 }
 
+TEST(LidarFrame, UprightFrameIsMujocosXmatOfAYawedBody) {
+  const LidarFrame frame = UprightFrame(Pose2{0.5, -0.25, 0.3});
+  const double c = std::cos(0.3), s = std::sin(0.3);
+  const double expected[9] = {c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0};
+  for (int i = 0; i < 9; ++i) EXPECT_DOUBLE_EQ(frame.rotation[i], expected[i]) << i;
+  EXPECT_EQ(frame.origin[0], 0.5);
+  EXPECT_EQ(frame.origin[1], -0.25);
+  EXPECT_EQ(frame.origin[2], 0.0);
+}
+
+TEST(LidarFrame, ATiltedBodySeesTheFloorThroughItsOwnAxesAsEgoXyDoes) {
+  // A body 0.1 above the floor pitched by 0.1 rad about its y axis (xmat rows (c, 0, s), (0, 1, 0),
+  // (-s, 0, c)) sees the object at (1, 0, 0) through (1, 0, -0.1) x R: ego x = c + 0.1 s, ego y 0.
+  LidarFrame frame;
+  frame.origin[2] = 0.1;
+  const double c = std::cos(0.1), s = std::sin(0.1);
+  const double rotation[9] = {c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c};
+  std::copy(rotation, rotation + 9, frame.rotation);
+  std::vector<double> bins(kLidarBins, 0.0);
+  const std::vector<Point2> object = {Point2{1.0, 0.0}};
+  AddLidarReadings(frame, object, kLidarMaxDistance, true, bins);
+  const double reading = (3.0 - (c + 0.1 * s)) / 3.0;  // 0.66500...
+  EXPECT_NEAR(bins[0], reading, 1e-12);
+  EXPECT_NEAR(bins[15], reading, 1e-12);  // alias 0: the previous bin takes all of it
+  EXPECT_EQ(bins[1], 0.0);
+  // The upright body at the same place reads 2/3.
+  GroupLidar(UprightFrame(Pose2{}), object, bins);
+  EXPECT_NEAR(bins[0], 2.0 / 3.0, 1e-12);
+}
+
 }  // namespace
-}  // namespace rlsf::envs::box2d
+}  // namespace rlsf::envs::navigation

@@ -1,8 +1,8 @@
 #pragma once
-// Plain 2-D value types shared by the Box2D tasks (double precision; Box2D itself computes in
-// float, so positions read back from a world are float-rounded).
+// Plain 2-D value types of the navigation tasks (Goal, Push, Circle), shared by the MuJoCo and the
+// Box2D versions: positions on the floor in metres, headings in radians counter-clockwise from +x.
 
-namespace rlsf::envs::box2d {
+namespace rlsf::envs::navigation {
 
 struct Point2 {
   double x = 0.0;
@@ -20,4 +20,4 @@ inline double SquaredDistance(const Point2& a, const Point2& b) {
   return (a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y);
 }
 
-}  // namespace rlsf::envs::box2d
+}  // namespace rlsf::envs::navigation
