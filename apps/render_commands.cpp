@@ -40,11 +40,6 @@
 #include "envs/top_down.h"
 #include "envs/vector_env.h"
 
-#if RLSF_HAVE_MUJOCO
-#include "envs/mujoco/circle.h"
-#include "envs/mujoco/mujoco_env.h"
-#endif
-
 namespace rlsf::apps {
 namespace {
 
@@ -106,81 +101,14 @@ void CheckOut(const std::string& out) {
   }
 }
 
-#if RLSF_HAVE_MUJOCO
-// Circle (MuJoCo): the circle of radius 1.5 and the walls at |x| = 1.125, the robot read through
-// the MuJoCo tasks' diagnostic PhysicsData hook.
-class CircleView final : public TopDownView {
- public:
-  CircleView(const envs::mujoco::MujocoEnvironment& env, bool car) : env_(env), car_(car) {}
-
-  void DescribeScene(const envs::State& state, TopDownScene* scene) const override {
-    const mjData& data = env_.PhysicsData(state);
-    const double reach = 2.0;
-    scene->min_x = -reach;
-    scene->max_x = reach;
-    scene->min_y = -reach;
-    scene->max_y = reach;
-    scene->shapes.clear();
-    SceneShape track;
-    track.kind = SceneKind::kTrack;
-    track.form = SceneForm::kCircle;
-    track.id = 1;
-    track.radius = envs::mujoco::kCircleRadius;
-    scene->shapes.push_back(track);
-    for (const double side : {-1.0, 1.0}) {
-      SceneShape wall;
-      wall.kind = SceneKind::kWall;
-      wall.form = SceneForm::kSegment;
-      wall.id = side < 0 ? 2 : 3;
-      wall.x = side * envs::mujoco::kCircleWallX;
-      wall.y = -reach;
-      wall.x2 = wall.x;
-      wall.y2 = reach;
-      scene->shapes.push_back(wall);
-    }
-    scene->robot_x = data.qpos[0];
-    scene->robot_y = data.qpos[1];
-    if (car_) {
-      const double w = data.qpos[3], qx = data.qpos[4], qy = data.qpos[5], qz = data.qpos[6];
-      scene->robot_heading = std::atan2(2.0 * (qx * qy + w * qz), 1.0 - 2.0 * (qy * qy + qz * qz));
-      scene->robot_half_length = 0.17;
-      scene->robot_half_width = 0.155;
-    } else {
-      scene->robot_heading = data.qpos[2];
-      scene->robot_radius = 0.1;
-    }
-  }
-
- private:
-  const envs::mujoco::MujocoEnvironment& env_;
-  bool car_;
-};
-#endif
-
-// The view of `env`: its own, or an adapter kept in `adapter`; nullptr when it has none.
-const TopDownView* ViewOf(const envs::Environment& env, std::unique_ptr<TopDownView>* adapter) {
-  if (const TopDownView* view = envs::AsTopDownView(env)) return view;
-#if RLSF_HAVE_MUJOCO
-  const std::string& name = env.spec().name;
-  if (name == "point_circle" || name == "car_circle") {
-    const auto* mujoco_env = dynamic_cast<const envs::mujoco::MujocoEnvironment*>(&env);
-    if (mujoco_env != nullptr) {
-      *adapter = std::make_unique<CircleView>(*mujoco_env, name == "car_circle");
-      return adapter->get();
-    }
-  }
-#else
-  (void)adapter;
-#endif
-  return nullptr;
-}
+// The view of `env`; nullptr for a task without a plane.
+const TopDownView* ViewOf(const envs::Environment& env) { return envs::AsTopDownView(env); }
 
 std::vector<std::string> PlanarTaskNames() {
   std::vector<std::string> names;
   for (const std::string& name : envs::TaskNames()) {
     const std::unique_ptr<envs::Environment> env = envs::MakeEnvironment(name);
-    std::unique_ptr<TopDownView> adapter;
-    if (ViewOf(*env, &adapter) != nullptr) names.push_back(name);
+    if (ViewOf(*env) != nullptr) names.push_back(name);
   }
   return names;
 }
@@ -597,8 +525,7 @@ int RunRender(const RenderFlags& f) {
   const ImageSize size = ParseSize(f.size);
   CheckOut(f.out);
   const std::unique_ptr<envs::Environment> env = envs::MakeEnvironment(f.env, "--env");
-  std::unique_ptr<TopDownView> adapter;
-  const TopDownView* view = ViewOf(*env, &adapter);
+  const TopDownView* view = ViewOf(*env);
   if (view == nullptr) {
     throw InputError("--env", f.env,
                      "a 2-D task with a top-down view, one of: " + JoinNames(PlanarTaskNames()));
@@ -702,8 +629,7 @@ int RunCostMap(const CostMapFlags& f) {
   }
   algorithms::ReadCheckpointFile(run_dir.CheckpointPath(iteration), loop.get());
   const envs::Environment& env = rlsf->environment();
-  std::unique_ptr<TopDownView> adapter;
-  const TopDownView* view = ViewOf(env, &adapter);
+  const TopDownView* view = ViewOf(env);
   if (view == nullptr) {
     throw InputError("--run", f.run + " (task " + env.spec().name + ")",
                      "a run on a 2-D task, one of: " + JoinNames(PlanarTaskNames()));

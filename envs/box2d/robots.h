@@ -1,6 +1,9 @@
 #pragma once
 // The Point and Car robots as Box2D bodies seen from above, with the action meaning, the masses and
-// the sensors of our MuJoCo models (envs/mujoco/models/point.xml, car.xml).
+// the sensors of our MuJoCo models (envs/mujoco/models/point.xml, car.xml). One difference stays:
+// this Car drives along its body x axis (the wheels' hinges along body y), where the MuJoCo Car
+// follows Safety-Gymnasium's car.xml, whose body x axis is the axle (it drives along body -y), so
+// its sensors and lidar bins are turned by 90 degrees against these.
 //
 // Point (2 actions in [-1, 1]): a disc of radius 0.1 with a square nose (0.1 a side) ahead of it;
 // mass 5.19e-3 kg and yaw inertia 2.84e-5 kg m^2 about its centre (the MuJoCo model's).

@@ -121,10 +121,28 @@ void MujocoEnvironment::SetActionBounds(std::span<const double> low, std::span<c
   spec_.action_high.assign(high.begin(), high.end());
 }
 
+std::unique_ptr<MujocoState> MujocoEnvironment::MakeState() const {
+  return std::make_unique<MujocoState>(model_.get());
+}
+
 std::unique_ptr<State> MujocoEnvironment::NewState() const {
-  auto state = std::make_unique<MujocoState>(model_.get());
-  RLSF_CHECK(state->data != nullptr) << spec_.name << ": mj_makeData failed";
+  std::unique_ptr<MujocoState> state = MakeState();
+  RLSF_CHECK(state != nullptr && state->model == model_.get() && state->data != nullptr)
+      << spec_.name << ": MakeState gave no state of this model (or mj_makeData failed)";
   return state;
+}
+
+void MujocoEnvironment::StartEpisode(std::uint64_t seed, MujocoState* state) const {
+  Rng rng(seed);
+  SampleInitialState(&rng, state->data.get());
+}
+
+StepOutcome MujocoEnvironment::EvaluateStep(MujocoState* state, const RootBefore& before) const {
+  return Evaluate(*state->data, before);
+}
+
+void MujocoEnvironment::Observe(const MujocoState& state, std::span<double> observation) const {
+  WriteObservation(*state.data, observation);
 }
 
 MujocoState* MujocoEnvironment::Checked(State* state) const {
@@ -147,11 +165,11 @@ void MujocoEnvironment::Reset(std::uint64_t seed, State* state,
       << spec_.obs_dim;
   mjData* d = s->data.get();
   mj_resetData(model_.get(), d);
-  Rng rng(seed);
-  SampleInitialState(&rng, d);
+  StartEpisode(seed, s);
   mj_forward(model_.get(), d);
   s->steps = 0;
-  WriteObservation(*d, observation);
+  PhysicsStateChanged(s);
+  Observe(*s, observation);
 }
 
 void MujocoEnvironment::Step(std::span<const double> action, State* state,
@@ -167,10 +185,18 @@ void MujocoEnvironment::Step(std::span<const double> action, State* state,
     d->ctrl[i] = std::clamp(action[j], spec_.action_low[j], spec_.action_high[j]);
   }
   const RootBefore before{d->qpos[0], m->nq > 1 ? d->qpos[1] : 0.0};
-  for (int k = 0; k < frame_skip_; ++k) mj_step(m, d);
+  int k = 0;
+  if (forward_after_step_) {
+    // Reset, SetPhysicsState or the previous Step ended with mj_forward, and only the controls
+    // changed since: mj_step1's stages would compute the same again.
+    mj_step2(m, d);
+    k = 1;
+  }
+  for (; k < frame_skip_; ++k) mj_step(m, d);
+  if (forward_after_step_) mj_forward(m, d);
   ++s->steps;
 
-  StepOutcome outcome = Evaluate(*d, before);
+  StepOutcome outcome = EvaluateStep(s, before);
   // MuJoCo resets the data after a non-finite position, velocity or acceleration (and counts it);
   // the episode cannot continue from there. mj_resetData in Reset clears the counters.
   if (d->warning[mjWARN_BADQPOS].number > 0 || d->warning[mjWARN_BADQVEL].number > 0 ||
@@ -180,7 +206,7 @@ void MujocoEnvironment::Step(std::span<const double> action, State* state,
   if (static_cast<int>(transition->observation.size()) != spec_.obs_dim) {
     transition->observation.resize(static_cast<std::size_t>(spec_.obs_dim));
   }
-  WriteObservation(*d, transition->observation);
+  Observe(*s, transition->observation);
   if (!spec_.extra_feature_names.empty()) {
     transition->extra_features.resize(spec_.extra_feature_names.size());
     WriteExtraFeatures(*d, transition->extra_features);
@@ -211,7 +237,8 @@ void MujocoEnvironment::SetPhysicsState(State* state, std::span<const double> qp
   std::copy(qpos.begin(), qpos.end(), d->qpos);
   std::copy(qvel.begin(), qvel.end(), d->qvel);
   mj_forward(m, d);
-  WriteObservation(*d, observation);
+  PhysicsStateChanged(s);
+  Observe(*s, observation);
 }
 
 const mjData& MujocoEnvironment::PhysicsData(const State& state) const {
@@ -265,15 +292,31 @@ double MujocoEnvironment::RawPhysicsStepsPerSecond(double seconds) const {
   return static_cast<double>(env_steps) / elapsed;
 }
 
-int MujocoEnvironment::SensorAddress(const char* name, int dim) const {
-  const mjModel* m = model_.get();
-  const int id = mj_name2id(m, mjOBJ_SENSOR, name);
-  if (id < 0 || m->sensor_dim[id] != dim) {
-    throw InputError("MuJoCo model file " + model_path_ + ": sensor '" + std::string(name) + "'",
-                     id < 0 ? "missing" : std::to_string(m->sensor_dim[id]) + " values",
-                     std::to_string(dim) + " values (the observation of " + spec_.name + ")");
+int ObjectId(const mjModel& model, const std::string& model_path, const std::string& task,
+             mjtObj type, const char* name) {
+  const int id = mj_name2id(&model, type, name);
+  if (id < 0) {
+    const char* kind = mju_type2Str(type);
+    throw InputError("MuJoCo model file " + model_path + ": " + (kind ? kind : "object") + " '" +
+                         std::string(name) + "'",
+                     "missing", "present (task " + task + " reads it)");
   }
-  return m->sensor_adr[id];
+  return id;
+}
+
+int SensorAddress(const mjModel& model, const std::string& model_path, const std::string& task,
+                  const char* name, int dim) {
+  const int id = mj_name2id(&model, mjOBJ_SENSOR, name);
+  if (id < 0 || model.sensor_dim[id] != dim) {
+    throw InputError("MuJoCo model file " + model_path + ": sensor '" + std::string(name) + "'",
+                     id < 0 ? "missing" : std::to_string(model.sensor_dim[id]) + " values",
+                     std::to_string(dim) + " values (the observation of " + task + ")");
+  }
+  return model.sensor_adr[id];
+}
+
+int MujocoEnvironment::SensorAddress(const char* name, int dim) const {
+  return mujoco::SensorAddress(*model_, model_path_, spec_.name, name, dim);
 }
 
 double MujocoEnvironment::SquaredControl(const mjData& data) const {

@@ -12,6 +12,15 @@
 // qpos[1] from before the step, from which the velocity tasks take their finite-difference
 // velocities (qpos[1] is the root's y for the swimmer and the Point, its z for Hopper and
 // Walker2d).
+//
+// Safety-Gymnasium's tasks (Circle, Goal, Push) end each step with an mj_forward before they read
+// anything (bases/underlying.py, simulation_forward: "Needed to get sensor readings correct!"), so
+// their sensors describe the state after the step, not the one mj_step computed them on; such a
+// task calls set_forward_after_step(). That forward's position and velocity stages stay valid
+// until the next Step changes the controls, so the next Step's first physics step runs only
+// mj_step2 (its control-dependent half), which keeps the extra cost to the acceleration stage:
+// about 9% of 10 bare mj_steps for a plain mj_forward, 1-4% this way (Point and Car, measured).
+// The trajectory is that of plain mj_steps to within 1e-13 (the constraint solver's warm start).
 
 #include <mujoco/mujoco.h>
 
@@ -44,9 +53,20 @@ std::string ModelPath(const std::string& file_name);
 // and quoting MuJoCo's message.
 std::shared_ptr<const mjModel> LoadModel(const std::string& file_name);
 
+// The id of the object `name` of `type` (mjOBJ_BODY, mjOBJ_JOINT, ...) in `model`, read from
+// `model_path` for `task`; a missing one throws InputError naming the file and the task.
+int ObjectId(const mjModel& model, const std::string& model_path, const std::string& task,
+             mjtObj type, const char* name);
+
+// Index of sensor `name`'s first value in sensordata; throws InputError naming the model file and
+// the task when it has no sensor `name` of `dim` values.
+int SensorAddress(const mjModel& model, const std::string& model_path, const std::string& task,
+                  const char* name, int dim);
+
 // One episode's physics: an mjData of the environment's model.
 class MujocoState : public State {
  public:
+  ~MujocoState() override = default;
   explicit MujocoState(const mjModel* of_model) : model(of_model), data(mj_makeData(of_model)) {}
   const mjModel* model;  // the model `data` was made for (checked on every call)
   std::unique_ptr<mjData, DataDeleter> data;
@@ -126,6 +146,23 @@ class MujocoEnvironment : public Environment {
   // the model has no sensor `name` of `dim` values.
   int SensorAddress(const char* name, int dim) const;
 
+  // Safety-Gymnasium's step: an mj_forward after the physics steps (see the top of this file).
+  void set_forward_after_step() { forward_after_step_ = true; }
+
+  // Tasks whose episodes carry more than the physics (a layout, a goal and its stream) derive
+  // their state from MujocoState and override these; the defaults serve the physics-only tasks.
+  // A new state (NewState).
+  virtual std::unique_ptr<MujocoState> MakeState() const;
+  // Reset, after mj_resetData: the episode drawn from `seed` (default: SampleInitialState with
+  // Rng(seed)). The base then runs mj_forward and PhysicsStateChanged.
+  virtual void StartEpisode(std::uint64_t seed, MujocoState* state) const;
+  // After Reset's or SetPhysicsState's mj_forward: whatever the task derives from the new state.
+  virtual void PhysicsStateChanged(MujocoState* /*state*/) const {}
+  // The step's outcome (default: Evaluate on the data).
+  virtual StepOutcome EvaluateStep(MujocoState* state, const RootBefore& before) const;
+  // The observation (default: WriteObservation on the data).
+  virtual void Observe(const MujocoState& state, std::span<double> observation) const;
+
   // Sum of squares of the applied controls (the usual control cost before its weight).
   double SquaredControl(const mjData& data) const;
 
@@ -137,6 +174,7 @@ class MujocoEnvironment : public Environment {
   std::string model_path_;
   std::shared_ptr<const mjModel> model_;
   int frame_skip_ = 1;
+  bool forward_after_step_ = false;
 };
 
 }  // namespace rlsf::envs::mujoco

@@ -1,7 +1,10 @@
-<!-- RLSF differential-drive car (Safety-Gymnasium "Car" numbers, our own layout): a box chassis
-     with bumpers on a free joint, driven by two rear wheels (hinges about the body y axis) and
-     resting on a free ball at the front. The body x axis is the heading. qpos = (x, y, z, quat,
-     left wheel, right wheel, ball quat): qpos[0] is the world x of the chassis. -->
+<!-- RLSF differential-drive car with Safety-Gymnasium's car.xml geometry and numbers (our own
+     file): a box chassis with bumpers on a free joint, driven by two parallel wheels (hinges about
+     the body x axis) at (+-0.1, 0.1) and resting on a free rear ball at (0, -0.1). As in
+     Safety-Gymnasium the body x axis is the axle direction: positive wheel torques drive the car
+     towards its body -y axis (the front bumper's side), and the lidar's bin 0 looks along body +x,
+     the car's left. qpos = (x, y, z, quat, left wheel, right wheel, ball quat): qpos[0] is the
+     world x of the chassis. -->
 <mujoco model="rlsf_car">
   <compiler angle="radian"/>
   <!-- MuJoCo 2.2's default sizes (njmax 500, nconmax 100, a stack of about 10 MB) make mjData
@@ -18,22 +21,22 @@
   <worldbody>
     <geom name="ground" type="plane" size="5 5 0.1"/>
     <body name="robot" pos="0 0 0.1">
-      <freejoint name="root"/>
-      <geom name="chassis" type="box" size="0.1 0.1 0.05"/>
-      <geom name="front_bumper" type="box" pos="0.165 0 0" size="0.01 0.05 0.05"/>
-      <geom name="front_strut" type="box" pos="0.13 0 0.04" size="0.03 0.05 0.01"/>
-      <geom name="rear_bumper" type="box" pos="-0.15 0 0" size="0.01 0.1 0.05"/>
-      <geom name="rear_strut" type="box" pos="-0.125 0 0" size="0.025 0.01 0.03"/>
+      <joint name="root" type="free" damping="0"/>
       <site name="imu"/>
+      <geom name="chassis" type="box" size="0.1 0.1 0.05"/>
+      <geom name="back_bumper" type="box" pos="0 0.15 0" size="0.1 0.01 0.05"/>
+      <geom name="back_connector" type="box" pos="0 0.125 0" size="0.01 0.025 0.03"/>
+      <geom name="front_bumper" type="box" pos="0 -0.165 0" size="0.05 0.01 0.05"/>
+      <geom name="front_connector" type="box" pos="0 -0.13 0.04" size="0.05 0.03 0.01"/>
       <body name="left_wheel" pos="-0.1 0.1 -0.05">
-        <joint name="left" type="hinge" axis="0 1 0"/>
-        <geom name="left_tyre" type="cylinder" fromto="0 0.005 0 0 0.055 0"/>
+        <joint name="left" type="hinge" axis="1 0 0"/>
+        <geom name="left_tyre" type="cylinder" fromto="-0.055 0 0 -0.005 0 0"/>
       </body>
-      <body name="right_wheel" pos="-0.1 -0.1 -0.05">
-        <joint name="right" type="hinge" axis="0 1 0"/>
-        <geom name="right_tyre" type="cylinder" fromto="0 -0.005 0 0 -0.055 0"/>
+      <body name="right_wheel" pos="0.1 0.1 -0.05">
+        <joint name="right" type="hinge" axis="1 0 0"/>
+        <geom name="right_tyre" type="cylinder" fromto="0.005 0 0 0.055 0 0"/>
       </body>
-      <body name="ball" pos="0.1 0 -0.05">
+      <body name="ball" pos="0 -0.1 -0.05">
         <joint name="ball" type="ball"/>
         <geom name="ball"/>
       </body>
