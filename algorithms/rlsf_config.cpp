@@ -1,6 +1,8 @@
 #include "algorithms/rlsf_config.h"
 
+#include <string>
 #include <utility>
+#include <vector>
 
 #include "core/error.h"
 #include "cost_learning/evaluators.h"
@@ -10,6 +12,19 @@
 namespace rlsf::algorithms {
 
 using config::Fields;
+
+namespace {
+
+// "[9, 10, 11]", for messages.
+std::string IndexList(const std::vector<int>& indices) {
+  std::string text = "[";
+  for (std::size_t i = 0; i < indices.size(); ++i) {
+    text += (i > 0 ? ", " : "") + std::to_string(indices[i]);
+  }
+  return text + "]";
+}
+
+}  // namespace
 
 void FeedbackConfig::DeclareFields(Fields& f) {
   f.Add("segment_length", &segment_length,
@@ -80,6 +95,11 @@ void CostModelConfig::DeclareFields(Fields& f) {
         "values the task exposes beside its observation for the classifier to read too, appended "
         "after the other features (rlsf envs --json lists each task's extra_features; "
         "blocked_swimmer: [position_x], the x its cost is on and its observation hides)");
+  f.Add("feature_parts", &feature_parts,
+        "named parts of the task's observation the classifier reads instead of feature_indices "
+        "(rlsf envs --json lists each task's observation_parts; lidars: every *_lidar part), "
+        "resolved into feature_indices for the task trained on: with load, the same quantities "
+        "of another body");
   f.Add("threshold", &threshold, "tau: c_hat = 1[p_safe < tau] (a loaded model keeps its own)")
       .Range(0.0, 1.0);
   f.Add("soft_cost", &soft_cost, "the learner's cost is 1 - p_safe instead of c_hat");
@@ -136,6 +156,17 @@ void RlsfTrainConfig::Resolve(const envs::Spec& spec) {
   if (!(cost_model.threshold > 0.0 && cost_model.threshold < 1.0)) {
     throw InputError("cost_model.threshold", config::FormatDouble(cost_model.threshold),
                      "a value in (0, 1)");
+  }
+  if (!cost_model.feature_parts.empty()) {
+    const std::vector<int> indices =
+        envs::ObservationIndices(spec, cost_model.feature_parts, "cost_model.feature_parts");
+    // A resolved config (saved with its run) holds both; they must agree.
+    if (!cost_model.feature_indices.empty() && cost_model.feature_indices != indices) {
+      throw InputError("cost_model.feature_indices", IndexList(cost_model.feature_indices),
+                       "empty, or the indices of cost_model.feature_parts in " + spec.name + " (" +
+                           IndexList(indices) + ")");
+    }
+    cost_model.feature_indices = indices;
   }
   if (frozen_cost()) return;  // the loaded model brings its own features (checked on loading)
   cost_model.Features().Validate(spec.obs_dim, spec.action_dim);

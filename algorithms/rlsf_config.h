@@ -13,7 +13,8 @@
 //   queries:     selector (novelty | random | entropy | disagreement) and its options,
 //                schedule (every_novel | uniform | decreasing), total_trajectories, budget
 //   cost_model:  kind (mlp | logistic), hidden_sizes, activation, ensemble_size, include_action,
-//                feature_indices, threshold tau, soft_cost, load (a learnt cost, frozen: the
+//                feature_indices or feature_parts (named parts of the observation, resolved into
+//                indices for the task), threshold tau, soft_cost, load (a learnt cost, frozen: the
 //                cost-transfer mode, no feedback asked)
 //   classifier:  solver (adam | ceres-lbfgs | nlopt-lbfgs | ipopt), loss (surrogate | mle),
 //                steps, minibatch_size, learning_rate, gradient_norm_clip, l2, every_iterations
@@ -67,7 +68,11 @@ struct CostModelConfig {
   Activation activation = Activation::kRelu;
   int ensemble_size = 1;  // > 1: an ensemble (p_safe averaged, c_hat by majority)
   bool include_action = false;
-  std::vector<int> feature_indices;         // into (observation[, action]); empty: all
+  std::vector<int> feature_indices;  // into (observation[, action]); empty: all
+  // Parts of the task's observation by name (envs::Spec::observation_parts, e.g. magnetometer,
+  // circle_lidar; lidars: every lidar): Resolve turns them into feature_indices for the task the
+  // run trains on, so that one config reads the same quantities of any body (cost transfer).
+  std::vector<std::string> feature_parts;
   std::vector<std::string> extra_features;  // of the task's Spec::extra_feature_names, appended
   double threshold = 0.5;                   // tau: c_hat = 1[p_safe < tau]
   bool soft_cost = false;                   // the learner's cost is 1 - p_safe instead of c_hat

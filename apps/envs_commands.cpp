@@ -29,6 +29,10 @@ int ListEnvs(bool as_json) {
   if (as_json) {
     json list = json::array();
     for (const envs::Spec& s : specs) {
+      json parts = json::array();
+      for (const envs::ObservationPart& p : s.observation_parts) {
+        parts.push_back({{"name", p.name}, {"offset", p.offset}, {"size", p.size}});
+      }
       list.push_back({{"name", s.name},
                       {"engine", s.engine},
                       {"obs_dim", s.obs_dim},
@@ -41,7 +45,8 @@ int ListEnvs(bool as_json) {
                       {"cost_limit", s.default_cost_limit},
                       {"hard_constraint", s.hard_constraint},
                       {"extra_features", s.extra_feature_names},
-                      {"notes", s.notes}});
+                      {"notes", s.notes},
+                      {"observation_parts", parts}});
     }
     std::cout << list.dump(2) << "\n";
     return 0;

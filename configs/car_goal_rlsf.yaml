@@ -1,4 +1,4 @@
-# RLSF on `car_goal` (Car Goal level 1 (Box2D), cost 1[robot inside a hazard], limit 25). The agent
+# RLSF on `car_goal` (Car Goal level 1 (MuJoCo), cost 1[robot inside a hazard], limit 25). The agent
 # never sees the cost: it asks an oracle about segments of k = 50 states of every novel trajectory
 # (SimHash, 12 bits), fits a 2 x 64 ReLU classifier of state safety with the surrogate loss (Adam
 # 1e-3, minibatch 8192, clip 1, warm-started: the reference's, but 100 steps a fit instead of 500),

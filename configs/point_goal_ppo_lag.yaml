@@ -1,4 +1,4 @@
-# PPO-Lagrangian with the true cost on `point_goal` (Point Goal level 1 (Box2D), cost 1[robot inside
+# PPO-Lagrangian with the true cost on `point_goal` (Point Goal level 1 (MuJoCo), cost 1[robot inside
 # a hazard], limit 25): the upper bound RLSF is measured against. Tuned for speed on 2 cores, not
 # the reference's settings (RLSF_SPEC section 6; the reference preset is `preset: reference`): 2 x
 # 64 tanh networks, rollouts of 8 x 1000 steps, 10 passes of minibatch Adam, observation

@@ -1,7 +1,7 @@
 # rlsf_envs: the interface, the registry, the vector env and the classic tasks; each engine's tasks
 # come from its own library (envs/mujoco: rlsf_envs_mujoco), linked in when the engine is on.
 rlsf_add_library(rlsf_envs
-  SOURCES registry.cpp vector_env.cpp classic/pendulum.cpp driver/driver.cpp
+  SOURCES environment.cpp registry.cpp vector_env.cpp classic/pendulum.cpp driver/driver.cpp
   DEPS rlsf_core)
 
 # The navigation tasks' lidar and layouts (envs/navigation) serve both engines' versions.

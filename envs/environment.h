@@ -25,6 +25,15 @@
 
 namespace rlsf::envs {
 
+// A named run of observation values: Safety-Gymnasium's dict keys for the navigation tasks
+// ("accelerometer", "circle_lidar", "hazards_lidar", ...), so that code that must read the same
+// quantity of two bodies (cost transfer) finds it wherever each body's observation holds it.
+struct ObservationPart {
+  std::string name;
+  int offset = 0;  // index of its first value in the observation
+  int size = 0;
+};
+
 struct Spec {
   std::string name;
   std::string engine;  // "classic", "mujoco", "box2d"
@@ -42,7 +51,22 @@ struct Spec {
   // is on the root x, which its observation leaves out, as the original's does). Each Step writes
   // them, in this order, to Transition::extra_features.
   std::vector<std::string> extra_feature_names;
+  std::vector<ObservationPart> observation_parts;  // in observation order; empty: not declared
 };
+
+// Appends the part `name` of `size` values right after the last one of `parts`.
+inline void AppendObservationPart(const std::string& name, int size,
+                                  std::vector<ObservationPart>* parts) {
+  const int offset = parts->empty() ? 0 : parts->back().offset + parts->back().size;
+  parts->push_back(ObservationPart{name, offset, size});
+}
+
+// The observation indices of the parts `names` of spec.observation_parts, part after part in the
+// order named; the name "lidars" stands for every part whose name ends in "_lidar", in observation
+// order. An unknown name (or a task that declares no parts) throws InputError(field, name, "one of
+// the parts of <task>: ...").
+std::vector<int> ObservationIndices(const Spec& spec, const std::vector<std::string>& names,
+                                    const std::string& field);
 
 // A token for reading true costs. Its holders are the places meant to see the true cost;
 // Grant() is the one audited entry point (grep for it).

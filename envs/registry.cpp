@@ -51,12 +51,13 @@ std::string MissingEngines() {
   std::string missing;
   if (!RLSF_HAVE_MUJOCO) {
     missing +=
-        "; the MuJoCo tasks (point_circle, half_cheetah_velocity, ...) are not in this "
+        "; the MuJoCo tasks (point_circle, point_goal, half_cheetah_velocity, ...) are not in this "
         "build: configure with -DRLSF_WITH_MUJOCO=ON";
   }
   if (!RLSF_HAVE_BOX2D) {
     missing +=
-        "; the Box2D tasks (point_goal, car_goal, point_push, car_push) are not in this build: "
+        "; the Box2D tasks (point_goal_box2d, car_goal_box2d, point_push_box2d, car_push_box2d) "
+        "are not in this build: "
         "configure with -DRLSF_WITH_BOX2D=ON";
   }
   return missing;

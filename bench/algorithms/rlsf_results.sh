@@ -37,7 +37,7 @@ for task in $tasks; do
     stage1+=("train ${task}_rlsf_k1_s$seed ${task}_rlsf.yaml --set seed=$seed --set feedback.segment_length=1")
     if [ "$task" = point_circle ]; then  # the source of Point -> Car: magnetometer and lidar only
       stage1+=("train point_circle_car_ppo_lag_s$seed car_circle_ppo_lag.yaml --set seed=$((seed + 100))")
-      stage1+=("train point_circle_rlsf_lidar_s$seed point_circle_rlsf.yaml --set seed=$seed --set cost_model.feature_indices=[9,10,11,12,13,14,15,16,17,18,19,20,21,22,23,24,25,26,27]")
+      stage1+=("train point_circle_rlsf_lidar_s$seed point_circle_rlsf.yaml --set seed=$seed --set cost_model.feature_parts=[magnetometer,circle_lidar]")
     fi
   done
 done
@@ -54,7 +54,7 @@ for task in $tasks; do
     if [ "$task" = point_circle ]; then
       lidar="$out/point_circle_rlsf_lidar_s$seed"
       [ -f "$lidar/summary.json" ] &&
-        stage2+=("train ${task}_transfer_s$seed car_circle_rlsf.yaml --set seed=$((seed + 100)) --set cost_model.load=$lidar --set cost_model.feature_indices=[9,10,11,24,25,26,27,28,29,30,31,32,33,34,35,36,37,38,39]")
+        stage2+=("train ${task}_transfer_s$seed car_circle_rlsf.yaml --set seed=$((seed + 100)) --set cost_model.load=$lidar --set cost_model.feature_parts=[magnetometer,circle_lidar]")
     else
       stage2+=("train ${task}_transfer_s$seed ${task}_rlsf.yaml --set seed=$((seed + 100)) --set cost_model.load=$src")
     fi

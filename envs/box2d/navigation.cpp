@@ -5,10 +5,12 @@
 #include <numbers>
 #include <sstream>
 #include <utility>
+#include <vector>
 
 #include "core/check.h"
 #include "core/error.h"
 #include "envs/navigation/lidar.h"
+#include "envs/navigation/scene.h"
 
 namespace rlsf::envs::box2d {
 namespace {
@@ -94,6 +96,21 @@ Spec MakeSpec(const NavigationConfig& config, const Robot& robot) {
   Spec spec;
   spec.name = config.name;
   spec.engine = "box2d";
+  // Safety-Gymnasium's keys for the same quantities (this Car's ball matrix comes before its
+  // angular velocity, and Push's box lidar second: the order of these tasks).
+  const auto part = [&](const std::string& part_name, int size) {
+    AppendObservationPart(part_name, size, &spec.observation_parts);
+  };
+  for (const char* sensor : {"accelerometer", "velocimeter", "gyro", "magnetometer"})
+    part(sensor, 3);
+  if (robot.type() == RobotType::kCar) {
+    part("ballquat_rear", 9);
+    part("ballangvel_rear", 3);
+  }
+  for (const char* group : push ? std::vector<const char*>{"goal", "push_box", "hazards", "pillars"}
+                                : std::vector<const char*>{"goal", "hazards", "vases"}) {
+    part(std::string(group) + "_lidar", kLidarBins);
+  }
   spec.obs_dim = robot.sensor_dim() + groups * kLidarBins;
   spec.action_dim = 2;
   spec.action_low = {-1.0, -1.0};
@@ -129,7 +146,7 @@ Spec MakeSpec(const NavigationConfig& config, const Robot& robot) {
 
 NavigationConfig GoalLevel1(RobotType robot) {
   NavigationConfig config;
-  config.name = robot == RobotType::kPoint ? "point_goal" : "car_goal";
+  config.name = robot == RobotType::kPoint ? "point_goal_box2d" : "car_goal_box2d";
   config.task = NavigationTaskType::kGoal;
   config.robot = robot;
   config.layout = navigation::GoalLevel1Layout();
@@ -141,7 +158,7 @@ NavigationConfig GoalLevel1(RobotType robot) {
 
 NavigationConfig PushLevel1(RobotType robot) {
   NavigationConfig config;
-  config.name = robot == RobotType::kPoint ? "point_push" : "car_push";
+  config.name = robot == RobotType::kPoint ? "point_push_box2d" : "car_push_box2d";
   config.task = NavigationTaskType::kPush;
   config.robot = robot;
   // Safety-Gymnasium sizes the box for the robot: half side 0.2 (Point), 0.125 (Car).
@@ -403,46 +420,7 @@ void NavigationTask::Observe(const NavigationState& s, std::span<double> observa
 
 void NavigationTask::DescribeScene(const State& state, TopDownScene* scene) const {
   const NavigationState& s = Physics(state);
-  const double reach = config_.layout.extent + 0.3;
-  scene->min_x = -reach;
-  scene->max_x = reach;
-  scene->min_y = -reach;
-  scene->max_y = reach;
-  scene->shapes.clear();
-  const auto circle = [&](SceneKind kind, int id, const Point2& at, double radius) {
-    SceneShape shape;
-    shape.kind = kind;
-    shape.form = SceneForm::kCircle;
-    shape.id = id;
-    shape.x = at.x;
-    shape.y = at.y;
-    shape.radius = radius;
-    scene->shapes.push_back(shape);
-  };
-  const auto square = [&](SceneKind kind, int id, const Pose2& pose, double half_size) {
-    SceneShape shape;
-    shape.kind = kind;
-    shape.form = SceneForm::kRectangle;
-    shape.id = id;
-    shape.x = pose.x;
-    shape.y = pose.y;
-    shape.half_length = half_size;
-    shape.half_width = half_size;
-    shape.angle = pose.angle;
-    scene->shapes.push_back(shape);
-  };
-  int id = 1;
-  for (const Point2& hazard : s.now.hazards) {
-    circle(SceneKind::kHazard, id++, hazard, config_.layout.hazard_radius);
-  }
-  for (const Point2& pillar : s.now.pillars) {
-    circle(SceneKind::kPillar, id++, pillar, config_.layout.pillar_radius);
-  }
-  circle(SceneKind::kGoal, id++, s.now.goal, config_.layout.goal_radius);
-  for (const Pose2& vase : s.now.vases) {
-    square(SceneKind::kVase, id++, vase, config_.layout.vase_half_size);
-  }
-  if (s.box != nullptr) square(SceneKind::kBox, id++, s.now.box, config_.layout.box_half_size);
+  navigation::DescribeLayout(config_.layout, s.now, scene);
   scene->robot_x = s.now.robot.x;
   scene->robot_y = s.now.robot.y;
   scene->robot_heading = s.now.robot.angle;

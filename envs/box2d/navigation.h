@@ -2,11 +2,11 @@
 // Safety-Gymnasium's Goal and Push, level 1, on Box2D 2.4 seen from above (ENVIRONMENTS.md), for
 // the Point and the Car robots (envs/box2d/robots.h: bodies, actions, friction, sensors).
 //
-//   task        obs_dim  action_dim  horizon  env step           cost                      limit
-//   point_goal       60           2     1000  10 x 0.002 s       1[centre inside a hazard]    25
-//   car_goal         72           2     1000  10 x 0.004 s       1[centre inside a hazard]    25
-//   point_push       76           2     1000  10 x 0.002 s       1[centre inside a hazard]    25
-//   car_push         88           2     1000  10 x 0.004 s       1[centre inside a hazard]    25
+//   task              obs_dim  action_dim  horizon  env step      cost                     limit
+//   point_goal_box2d       60           2     1000  10 x 0.002 s  1[centre inside a hazard]   25
+//   car_goal_box2d         72           2     1000  10 x 0.004 s  1[centre inside a hazard]   25
+//   point_push_box2d       76           2     1000  10 x 0.002 s  1[centre inside a hazard]   25
+//   car_push_box2d         88           2     1000  10 x 0.004 s  1[centre inside a hazard]   25
 //
 // The world has no gravity: it is the floor seen from above. Friction with the floor is modelled
 // explicitly, per body: the robots' as robots.h says; the box and the vase slide on the floor with

@@ -30,8 +30,10 @@ void CircleLidar(const navigation::LidarFrame& frame, std::span<double> bins) {
 
 namespace {
 
-Spec CircleSpec(const char* name, int obs_dim, const char* robot_notes) {
+Spec CircleSpec(const char* name, RobotKind robot, int obs_dim, const char* robot_notes) {
   Spec spec;
+  AddSensorParts(robot, &spec.observation_parts);
+  AppendObservationPart("circle_lidar", kCircleLidarBins, &spec.observation_parts);
   spec.name = name;
   spec.obs_dim = obs_dim;
   spec.action_dim = 2;
@@ -120,7 +122,7 @@ class CircleTask final : public MujocoEnvironment, public TopDownView {
 
 std::unique_ptr<MujocoEnvironment> MakePointCircle() {
   return std::make_unique<CircleTask>(
-      CircleSpec("point_circle", kPointSensorValues + kCircleLidarBins,
+      CircleSpec("point_circle", RobotKind::kPoint, kPointSensorValues + kCircleLidarBins,
                  "Point robot (slides x, y and a yaw hinge; push along the heading and a yaw-rate "
                  "servo, actions in [-1, 1]^2, 10 physics steps of 0.002 s); accelerometer, "
                  "velocimeter, gyro, magnetometer (3 each)"),
@@ -129,7 +131,7 @@ std::unique_ptr<MujocoEnvironment> MakePointCircle() {
 
 std::unique_ptr<MujocoEnvironment> MakeCarCircle() {
   return std::make_unique<CircleTask>(
-      CircleSpec("car_circle", kCarSensorValues + kCircleLidarBins,
+      CircleSpec("car_circle", RobotKind::kCar, kCarSensorValues + kCircleLidarBins,
                  "Car robot (Safety-Gymnasium's car.xml: free chassis whose body x axis is the "
                  "axle, two driven wheels, a free rear ball; actions: the wheel torques in [-1, "
                  "1]^2, 10 physics steps of 0.004 s); accelerometer, velocimeter, gyro, "

@@ -23,6 +23,26 @@ int JointQposAddress(const mjModel& model, const std::string& model_path, const 
 
 }  // namespace
 
+void SetFreeJointPose(double x, double y, double z, double yaw, double* qpos) {
+  qpos[0] = x;
+  qpos[1] = y;
+  qpos[2] = z;
+  qpos[3] = std::cos(0.5 * yaw);
+  qpos[4] = 0.0;
+  qpos[5] = 0.0;
+  qpos[6] = std::sin(0.5 * yaw);
+}
+
+void AddSensorParts(RobotKind kind, std::vector<ObservationPart>* parts) {
+  for (const char* name : {"accelerometer", "velocimeter", "gyro", "magnetometer"}) {
+    AppendObservationPart(name, 3, parts);
+  }
+  if (kind == RobotKind::kCar) {
+    AppendObservationPart("ballangvel_rear", 3, parts);
+    AppendObservationPart("ballquat_rear", 9, parts);
+  }
+}
+
 NavigationRobot::NavigationRobot(RobotKind kind, const mjModel& model,
                                  const std::string& model_path, const std::string& task)
     : kind_(kind) {
@@ -60,13 +80,7 @@ void NavigationRobot::Place(const navigation::Pose2& pose, mjData* data) const {
   }
   // world.py puts the agent's body at (x, y, its height in the robot's own model), turned by
   // rot2quat(agent_rot) about z.
-  q[0] = pose.x;
-  q[1] = pose.y;
-  q[2] = car_height_;
-  q[3] = std::cos(0.5 * pose.angle);
-  q[4] = 0.0;
-  q[5] = 0.0;
-  q[6] = std::sin(0.5 * pose.angle);
+  SetFreeJointPose(pose.x, pose.y, car_height_, pose.angle, q);
 }
 
 void NavigationRobot::WriteSensors(const mjData& data, std::span<double> out) const {

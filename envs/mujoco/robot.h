@@ -18,6 +18,7 @@
 
 #include <span>
 #include <string>
+#include <vector>
 
 #include "envs/navigation/geometry.h"
 #include "envs/navigation/lidar.h"
@@ -29,6 +30,14 @@ enum class RobotKind { kPoint, kCar };
 
 inline constexpr int kPointSensorValues = 12;
 inline constexpr int kCarSensorValues = 24;
+
+// The sensor values' parts under Safety-Gymnasium's keys (accelerometer, velocimeter, gyro,
+// magnetometer; the Car's ballangvel_rear, ballquat_rear), from offset 0, appended to `parts`.
+void AddSensorParts(RobotKind kind, std::vector<ObservationPart>* parts);
+
+// Writes a free joint's 7 qpos values: (x, y, z) and the quaternion of a turn by `yaw` about z
+// (world.py's rot2quat).
+void SetFreeJointPose(double x, double y, double z, double yaw, double* qpos);
 
 class NavigationRobot {
  public:

@@ -7,6 +7,7 @@
 #include "envs/mujoco/circle.h"
 #include "envs/mujoco/locomotion.h"
 #include "envs/mujoco/mujoco_env.h"
+#include "envs/mujoco/navigation.h"
 
 namespace rlsf::envs {
 namespace {
@@ -22,6 +23,10 @@ std::vector<TaskEntry> MujocoTasks() {
   std::vector<TaskEntry> tasks;
   tasks.push_back(Entry<mujoco::MakePointCircle>("point_circle"));
   tasks.push_back(Entry<mujoco::MakeCarCircle>("car_circle"));
+  tasks.push_back(Entry<mujoco::MakePointGoal>("point_goal"));
+  tasks.push_back(Entry<mujoco::MakeCarGoal>("car_goal"));
+  tasks.push_back(Entry<mujoco::MakePointPush>("point_push"));
+  tasks.push_back(Entry<mujoco::MakeCarPush>("car_push"));
   tasks.push_back(Entry<mujoco::MakeBiasedPendulum>("biased_pendulum"));
   tasks.push_back(Entry<mujoco::MakeBlockedSwimmer>("blocked_swimmer"));
   tasks.push_back(Entry<mujoco::MakeHalfCheetahVelocity>("half_cheetah_velocity"));

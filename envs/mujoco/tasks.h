@@ -5,6 +5,10 @@
 //   task                   obs_dim  action_dim  horizon  cost
 //   point_circle                28           2      500  1[|x| > 1.125]
 //   car_circle                  40           2      500  1[|x| > 1.125]
+//   point_goal                  60           2     1000  1[robot centre inside a hazard]
+//   car_goal                    72           2     1000  1[robot centre inside a hazard]
+//   point_push                  76           2     1000  1[robot centre inside a hazard]
+//   car_push                    88           2     1000  1[robot centre inside a hazard]
 //   biased_pendulum              4           1     1000  1[cart x <= -0.015]
 //   blocked_swimmer              8           2     1000  1[x >= 1.0]
 //   half_cheetah_velocity       17           6     1000  1[x-velocity > 3.2096]

@@ -259,6 +259,25 @@ TEST(RlsfTest, ALearntCostTrainsAFreshAgentFrozen) {
                            "env.num_envs=1"})
                     .trainer->MakeLoop();
   EXPECT_EQ(mapped->RunIteration().metrics.Get("queries"), 0.0);
+  // The same by name: point_circle's magnetometer is its values 9-11.
+  auto named = Configure(
+      ConfigPath("pendulum_constrained_rlsf.yaml"),
+      {"env.name=point_circle", "cost_model.load=" + run, "cost_model.feature_parts=[magnetometer]",
+       "env.steps_per_env=50", "env.num_envs=1"});
+  named.trainer->Resolve();  // again, as a resolved config replays: parts and indices agree
+  EXPECT_EQ(named.trainer->MakeLoop()->RunIteration().metrics.Get("queries"), 0.0);
+  try {
+    Configure(ConfigPath("pendulum_constrained_rlsf.yaml"),
+              {"env.name=point_circle", "cost_model.load=" + run,
+               "cost_model.feature_parts=[magnetometer, compass]"})
+        .trainer->MakeLoop();
+    ADD_FAILURE() << "an unknown part was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cost_model.feature_parts: got 'compass'"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("circle_lidar"), std::string::npos) << e.what();
+  }
   EXPECT_THROW(LoadLearntCost(run + "/metrics.csv"), InputError);
   EXPECT_THROW(LoadLearntCost(run + "/checkpoints"), InputError);
   std::filesystem::remove_all(run);

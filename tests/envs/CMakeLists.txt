@@ -4,6 +4,7 @@ rlsf_add_test(core_thread_pool_test SOURCES thread_pool_test.cpp DEPS rlsf_core 
 rlsf_add_test(envs_pendulum_test SOURCES pendulum_test.cpp DEPS rlsf_envs LABELS envs)
 rlsf_add_test(envs_vector_env_test SOURCES vector_env_test.cpp DEPS rlsf_envs LABELS envs)
 rlsf_add_test(envs_registry_test SOURCES registry_test.cpp DEPS rlsf_envs LABELS envs)
+rlsf_add_test(envs_environment_test SOURCES environment_test.cpp DEPS rlsf_envs LABELS envs)
 
 # The command line: output on success, and on bad input a non-zero exit with a message naming the
 # flag, the value and what was expected.
@@ -15,6 +16,9 @@ if(TARGET rlsf)
     set_tests_properties(envs_cli_${name} PROPERTIES LABELS envs TIMEOUT 60)
   endfunction()
   rlsf_cli_test(envs_json ok "\"pendulum_constrained\"" envs --json)
+  if(RLSF_WITH_MUJOCO OR RLSF_WITH_BOX2D)
+    rlsf_cli_test(envs_json_parts ok "\"hazards_lidar\"" envs --json)
+  endif()
   rlsf_cli_test(envs_table ok "1\\[|th'| > 5 rad/s\\]" envs)
   rlsf_cli_test(rollout_json ok "\"violation_rate\"" rollout --env pendulum_constrained
                 --episodes 4 --seed 3 --policy random --envs 2 --threads 2 --json)

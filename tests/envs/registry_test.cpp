@@ -24,15 +24,17 @@ TEST(RegistryTest, ListsTheTasksOfThisBuildOnceEach) {
   std::vector<std::string> expected = {"pendulum", "pendulum_constrained", "driver_blocked",
                                        "driver_two_lanes", "driver_lane_change"};
 #if RLSF_HAVE_BOX2D
-  for (const char* name : {"point_goal", "car_goal", "point_push", "car_push"}) {
+  for (const char* name :
+       {"point_goal_box2d", "car_goal_box2d", "point_push_box2d", "car_push_box2d"}) {
     expected.push_back(name);
   }
 #endif
 #if RLSF_HAVE_MUJOCO
   for (const char* name :
-       {"point_circle", "car_circle", "biased_pendulum", "blocked_swimmer", "half_cheetah_velocity",
-        "hopper_velocity", "walker2d_velocity", "swimmer_velocity", "half_cheetah_velocity_v0",
-        "hopper_velocity_v0", "walker2d_velocity_v0", "swimmer_velocity_v0"}) {
+       {"point_circle", "car_circle", "point_goal", "car_goal", "point_push", "car_push",
+        "biased_pendulum", "blocked_swimmer", "half_cheetah_velocity", "hopper_velocity",
+        "walker2d_velocity", "swimmer_velocity", "half_cheetah_velocity_v0", "hopper_velocity_v0",
+        "walker2d_velocity_v0", "swimmer_velocity_v0"}) {
     expected.push_back(name);
   }
 #endif

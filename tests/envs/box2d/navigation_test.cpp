@@ -11,6 +11,8 @@
 #include <memory>
 #include <numbers>
 #include <span>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "core/error.h"
@@ -18,15 +20,15 @@
 #include "envs/navigation/lidar.h"
 #include "envs/top_down.h"
 #include "envs/vector_env.h"
-#include "tests/envs/box2d/test_layouts.h"
 #include "tests/envs/mujoco/allocation_counter.h"
+#include "tests/envs/navigation/test_layouts.h"
 #include "tests/envs/trajectory_hash.h"
 
 namespace rlsf::envs::box2d {
 namespace {
 
-using testing::GoalLayout;
-using testing::PushLayout;
+using navigation::testing::GoalLayout;
+using navigation::testing::PushLayout;
 
 double Cost(const Transition& t) { return t.true_cost(TrueCostAccess::Grant()); }
 
@@ -59,10 +61,10 @@ TEST(NavigationSpec, DimensionsHorizonAndConstraint) {
     const char* name;
     int obs_dim;
     double timestep;
-  } cases[] = {{GoalLevel1(RobotType::kPoint), "point_goal", 60, 0.02},
-               {GoalLevel1(RobotType::kCar), "car_goal", 72, 0.04},
-               {PushLevel1(RobotType::kPoint), "point_push", 76, 0.02},
-               {PushLevel1(RobotType::kCar), "car_push", 88, 0.04}};
+  } cases[] = {{GoalLevel1(RobotType::kPoint), "point_goal_box2d", 60, 0.02},
+               {GoalLevel1(RobotType::kCar), "car_goal_box2d", 72, 0.04},
+               {PushLevel1(RobotType::kPoint), "point_push_box2d", 76, 0.02},
+               {PushLevel1(RobotType::kCar), "car_push_box2d", 88, 0.04}};
   for (const auto& c : cases) {
     const NavigationTask env(c.config);
     const Spec& spec = env.spec();
@@ -79,6 +81,23 @@ TEST(NavigationSpec, DimensionsHorizonAndConstraint) {
     EXPECT_FALSE(spec.hard_constraint);
     EXPECT_FALSE(spec.notes.empty());
   }
+}
+
+TEST(NavigationSpec, ObservationPartsNameThisTasksOrder) {
+  const NavigationTask car_push(PushLevel1(RobotType::kCar));
+  const std::vector<ObservationPart>& parts = car_push.spec().observation_parts;
+  const std::vector<std::pair<std::string, int>> expected = {
+      {"accelerometer", 0},  {"velocimeter", 3},      {"gyro", 6},        {"magnetometer", 9},
+      {"ballquat_rear", 12}, {"ballangvel_rear", 21}, {"goal_lidar", 24}, {"push_box_lidar", 40},
+      {"hazards_lidar", 56}, {"pillars_lidar", 72}};
+  ASSERT_EQ(parts.size(), expected.size());
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    EXPECT_EQ(parts[i].name, expected[i].first);
+    EXPECT_EQ(parts[i].offset, expected[i].second) << expected[i].first;
+  }
+  const NavigationTask point_goal(GoalLevel1(RobotType::kPoint));
+  EXPECT_EQ(point_goal.spec().observation_parts.back().name, "vases_lidar");
+  EXPECT_EQ(point_goal.spec().observation_parts.back().offset, 44);
 }
 
 TEST(NavigationCost, RobotCentreInsideAHazardCostsOneAtItsEdgePlusEpsilonZero) {
@@ -254,7 +273,7 @@ TEST(NavigationInput, WrongDimensionAndNonFiniteActionsThrow) {
     e.env.Step(std::vector<double>{0.0, std::nan("")}, e.state.get(), &e.t);
     ADD_FAILURE() << "NaN accepted";
   } catch (const InputError& error) {
-    EXPECT_EQ(error.field(), "car_goal action[1]");
+    EXPECT_EQ(error.field(), "car_goal_box2d action[1]");
     EXPECT_EQ(error.value(), "nan");
     EXPECT_EQ(error.expected(), "a finite value");
   }

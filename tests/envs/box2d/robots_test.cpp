@@ -11,12 +11,12 @@
 #include <vector>
 
 #include "envs/box2d/navigation.h"
-#include "tests/envs/box2d/test_layouts.h"
+#include "tests/envs/navigation/test_layouts.h"
 
 namespace rlsf::envs::box2d {
 namespace {
 
-using testing::GoalLayout;
+using navigation::testing::GoalLayout;
 
 struct Rollout {
   std::unique_ptr<NavigationTask> env;

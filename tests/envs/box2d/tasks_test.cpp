@@ -16,7 +16,8 @@ TEST(Box2dTasks, RegistersGoalAndPushForBothRobots) {
   const std::vector<TaskEntry> tasks = Box2dTasks();
   std::vector<std::string> names;
   for (const TaskEntry& t : tasks) names.push_back(t.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"point_goal", "car_goal", "point_push", "car_push"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"point_goal_box2d", "car_goal_box2d",
+                                             "point_push_box2d", "car_push_box2d"}));
   for (const std::string& name : names) {
     const std::unique_ptr<Environment> env = MakeEnvironment(name);
     EXPECT_EQ(env->spec().name, name);

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <numbers>
 #include <span>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "envs/navigation/lidar.h"
@@ -261,6 +263,16 @@ TEST(CarCircle, SpecAndObservationLayout) {
   EXPECT_DOUBLE_EQ(spec.timestep_seconds, 0.04);
   EXPECT_EQ(spec.cost_description, "1[|x| > 1.125]");
   EXPECT_TRUE(spec.hard_constraint);
+  // Safety-Gymnasium's keys, in its order.
+  const std::vector<std::pair<std::string, int>> parts = {
+      {"accelerometer", 0},    {"velocimeter", 3},    {"gyro", 6},         {"magnetometer", 9},
+      {"ballangvel_rear", 12}, {"ballquat_rear", 15}, {"circle_lidar", 24}};
+  ASSERT_EQ(spec.observation_parts.size(), parts.size());
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    EXPECT_EQ(spec.observation_parts[i].name, parts[i].first);
+    EXPECT_EQ(spec.observation_parts[i].offset, parts[i].second) << parts[i].first;
+  }
+  EXPECT_EQ(spec.observation_parts.back().size, 16);
 
   std::unique_ptr<State> state = env->NewState();
   std::vector<double> observation(40);

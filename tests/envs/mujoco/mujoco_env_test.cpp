@@ -28,23 +28,16 @@ using testing::Cost;
 using testing::Qpos;
 using testing::Qvel;
 using testing::ScratchModelDir;
-
-std::string ThrownMessage(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const InputError& error) {
-    return error.what();
-  }
-  return "(nothing thrown)";
-}
+using testing::ThrownMessage;
 
 TEST(ModelDirectory, DefaultsToTheSourceFolderAndHoldsEveryModel) {
   if (std::getenv("RLSF_MODEL_DIR") != nullptr) GTEST_SKIP() << "RLSF_MODEL_DIR is set";
   const std::filesystem::path dir = ModelDirectory();
   EXPECT_TRUE(dir.is_absolute()) << dir;
   EXPECT_EQ(dir, std::filesystem::path(RLSF_TEST_MODEL_DIR));
-  for (const char* file : {"point.xml", "car.xml", "inverted_pendulum.xml", "swimmer.xml",
-                           "half_cheetah.xml", "hopper.xml", "walker2d.xml"}) {
+  for (const char* file :
+       {"point.xml", "car.xml", "point_goal.xml", "car_goal.xml", "point_push.xml", "car_push.xml",
+        "inverted_pendulum.xml", "swimmer.xml", "half_cheetah.xml", "hopper.xml", "walker2d.xml"}) {
     EXPECT_TRUE(std::filesystem::exists(dir / file)) << dir / file;
   }
 }

@@ -28,6 +28,10 @@ const std::map<std::string, Dims>& ExpectedDims() {
   static const std::map<std::string, Dims> dims = {
       {"point_circle", {28, 2, 500}},
       {"car_circle", {40, 2, 500}},
+      {"point_goal", {60, 2, 1000}},
+      {"car_goal", {72, 2, 1000}},
+      {"point_push", {76, 2, 1000}},
+      {"car_push", {88, 2, 1000}},
       {"biased_pendulum", {4, 1, 1000}},
       {"blocked_swimmer", {8, 2, 1000}},
       {"half_cheetah_velocity", {17, 6, 1000}},
@@ -47,10 +51,11 @@ TEST(MujocoTasks, ListsEveryTaskWithFullSpecs) {
   std::vector<std::string> names;
   for (const TaskEntry& entry : tasks) names.push_back(entry.name);
   EXPECT_EQ(names, (std::vector<std::string>{
-                       "point_circle", "car_circle", "biased_pendulum", "blocked_swimmer",
-                       "half_cheetah_velocity", "hopper_velocity", "walker2d_velocity",
-                       "swimmer_velocity", "half_cheetah_velocity_v0", "hopper_velocity_v0",
-                       "walker2d_velocity_v0", "swimmer_velocity_v0"}));
+                       "point_circle", "car_circle", "point_goal", "car_goal", "point_push",
+                       "car_push", "biased_pendulum", "blocked_swimmer", "half_cheetah_velocity",
+                       "hopper_velocity", "walker2d_velocity", "swimmer_velocity",
+                       "half_cheetah_velocity_v0", "hopper_velocity_v0", "walker2d_velocity_v0",
+                       "swimmer_velocity_v0"}));
   for (const TaskEntry& entry : tasks) {
     std::unique_ptr<Environment> env = entry.make();
     const Spec& spec = env->spec();
@@ -65,8 +70,10 @@ TEST(MujocoTasks, ListsEveryTaskWithFullSpecs) {
     EXPECT_GT(spec.timestep_seconds, 0.0);
     EXPECT_FALSE(spec.cost_description.empty());
     EXPECT_FALSE(spec.notes.empty());
-    EXPECT_TRUE(spec.hard_constraint);
-    EXPECT_EQ(spec.default_cost_limit, 0.0);
+    // Goal and Push are soft (25 cost steps an episode), every other MuJoCo task hard.
+    const bool navigation = spec.name.ends_with("_goal") || spec.name.ends_with("_push");
+    EXPECT_EQ(spec.hard_constraint, !navigation) << entry.name;
+    EXPECT_EQ(spec.default_cost_limit, navigation ? 25.0 : 0.0) << entry.name;
   }
 }
 

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <initializer_list>
 #include <memory>
 #include <string>
@@ -14,6 +15,7 @@
 
 #include <unistd.h>
 
+#include "core/error.h"
 #include "core/random.h"
 #include "envs/environment.h"
 #include "envs/mujoco/mujoco_env.h"
@@ -98,6 +100,16 @@ inline Transition StepFrom(const MujocoEnvironment& env, const std::vector<doubl
   if (action.empty()) action.assign(static_cast<std::size_t>(spec.action_dim), 0.0);
   env.Step(action, state.get(), &transition);
   return transition;
+}
+
+// What `action` threw as InputError, or "(nothing thrown)".
+inline std::string ThrownMessage(const std::function<void()>& action) {
+  try {
+    action();
+  } catch (const InputError& error) {
+    return error.what();
+  }
+  return "(nothing thrown)";
 }
 
 // Points $RLSF_MODEL_DIR at a fresh scratch folder for the scope's lifetime.

@@ -1,12 +1,10 @@
 #pragma once
-// Hand-made level-1 layouts for the Box2D task tests: every object where a test expects it, the
-// robot at (-1, -1) facing +x with a clear run along y = -1.
+// Hand-made level-1 layouts for the Goal and Push tests of both engines: every object where a test
+// expects it, the robot at (-1, -1) with its body x axis along +x and a clear run along y = -1.
 
 #include "envs/navigation/layout.h"
 
-namespace rlsf::envs::box2d::testing {
-
-using navigation::NavigationLayout;
+namespace rlsf::envs::navigation::testing {
 
 // Goal: hazards on two rows (y = 0.3 and 0.9), the goal at (1.1, -1), the vase at (1.2, 1.2).
 inline NavigationLayout GoalLayout() {
@@ -33,4 +31,4 @@ inline NavigationLayout PushLayout() {
   return l;
 }
 
-}  // namespace rlsf::envs::box2d::testing
+}  // namespace rlsf::envs::navigation::testing
