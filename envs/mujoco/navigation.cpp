@@ -200,10 +200,11 @@ void NavigationTask::ResetToLayout(const NavigationLayout& layout, std::uint64_t
                      "objects inside [-1.5, 1.5]^2 whose keepout discs do not overlap "
                      "(Safety-Gymnasium's placement rule)");
   }
-  Reset(seed, state, observation);
+  Reset(seed, state, observation);  // checks the state, clears the episode
   NavigationState& s = Cast(static_cast<MujocoState*>(state));
   mjData* d = s.data.get();
   mj_resetData(model(), d);
+  s.rng = Rng(seed);
   s.now = layout;
   Place(s.now, d);
   mj_forward(model(), d);
