@@ -50,12 +50,12 @@ TEST(MujocoTasks, ListsEveryTaskWithFullSpecs) {
   const std::vector<TaskEntry> tasks = MujocoTasks();
   std::vector<std::string> names;
   for (const TaskEntry& entry : tasks) names.push_back(entry.name);
-  EXPECT_EQ(names, (std::vector<std::string>{
-                       "point_circle", "car_circle", "point_goal", "car_goal", "point_push",
-                       "car_push", "biased_pendulum", "blocked_swimmer", "half_cheetah_velocity",
-                       "hopper_velocity", "walker2d_velocity", "swimmer_velocity",
-                       "half_cheetah_velocity_v0", "hopper_velocity_v0", "walker2d_velocity_v0",
-                       "swimmer_velocity_v0"}));
+  EXPECT_EQ(names,
+            (std::vector<std::string>{
+                "point_circle", "car_circle", "point_goal", "car_goal", "point_push", "car_push",
+                "biased_pendulum", "blocked_swimmer", "half_cheetah_velocity", "hopper_velocity",
+                "walker2d_velocity", "swimmer_velocity", "half_cheetah_velocity_v0",
+                "hopper_velocity_v0", "walker2d_velocity_v0", "swimmer_velocity_v0"}));
   for (const TaskEntry& entry : tasks) {
     std::unique_ptr<Environment> env = entry.make();
     const Spec& spec = env->spec();
