@@ -3,7 +3,8 @@
      size 0.1 and density 0.001 on a free joint, resting 4e-5 into the floor as Safety-Gymnasium
      places it), whose pose the task sets at reset. The goal and the 8 hazards do not collide
      (contype 0 in goal.py and hazards.py) and touch nothing physical: they are the task's data,
-     not part of the model. qpos = (robot, vase free joint). -->
+     not part of the model. qpos = (robot, vase free joint). The robot file's sizes hold: 30
+     episodes of both robots shoving the vase about used at most 120 constraint rows. -->
 <mujoco model="rlsf_car_goal">
   <include file="car.xml"/>
   <worldbody>

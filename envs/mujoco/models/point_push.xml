@@ -7,7 +7,8 @@
      qpos = (robot, box free joint). -->
 <mujoco model="rlsf_point_push">
   <include file="point.xml"/>
-  <!-- The box's five geoms on the floor make up to 20 contacts of condim 6. -->
+  <!-- The box's five geoms on the floor make up to 20 contacts of condim 6: 30 episodes of the
+       robot shoving it about (both robots) used at most 270 constraint rows and 27 contacts. -->
   <size njmax="600" nconmax="100"/>
   <worldbody>
     <body name="pillar0" mocap="true" pos="0 0 0.5">
