@@ -18,9 +18,11 @@
 // their sensors describe the state after the step, not the one mj_step computed them on; such a
 // task calls set_forward_after_step(). That forward's position and velocity stages stay valid
 // until the next Step changes the controls, so the next Step's first physics step runs only
-// mj_step2 (its control-dependent half), which keeps the extra cost to the acceleration stage:
-// about 9% of 10 bare mj_steps for a plain mj_forward, 1-4% this way (Point and Car, measured).
-// The trajectory is that of plain mj_steps to within 1e-13 (the constraint solver's warm start).
+// mj_step2 (its control-dependent half), which keeps the extra cost to the acceleration stage
+// (the constraint solve again, for the accelerometer). Measured on the bare models in thread CPU
+// time, as a share of 10 plain mj_steps: a plain mj_forward added 9% (Point and Car at rest);
+// this way, under random controls, it costs 1% (Point), 5% (Point Push) and 7% (Car, Car Goal,
+// Car Push). The trajectory is that of plain mj_steps to within 1e-13 (the solver's warm start).
 
 #include <mujoco/mujoco.h>
 
