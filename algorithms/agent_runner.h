@@ -75,6 +75,8 @@ class AgentRunner {
                             double cost_limit);
 
   const envs::Environment& environment() const { return *env_; }
+  // What each slot acts on next: (num_envs x obs_dim), raw (before the policy's normaliser).
+  std::span<const double> observations() const { return slots_.observations(); }
   const envs::Spec& spec() const { return env_->spec(); }
   int num_envs() const { return slots_.num_envs(); }
   int steps_per_env() const { return steps_per_env_; }

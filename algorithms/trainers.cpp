@@ -2,6 +2,7 @@
 
 #include <utility>
 
+#include "algorithms/good_bad.h"
 #include "algorithms/ppo_lagrangian.h"
 #include "algorithms/random_policy.h"
 #include "algorithms/rlsf.h"
@@ -40,6 +41,15 @@ std::unique_ptr<Trainer> MakePpoTrainer(const std::string& algorithm, const std:
       PpoTrainConfig(algorithm, preset), make);
 }
 
+std::unique_ptr<Trainer> MakeGoodBadTrainer(const std::string& algorithm,
+                                            const std::string& preset) {
+  auto make = [](const GoodBadTrainConfig& config) -> std::unique_ptr<TrainingLoop> {
+    return std::make_unique<GoodBadLoop>(config);
+  };
+  return std::make_unique<ConfigTrainer<GoodBadTrainConfig, decltype(make)>>(
+      GoodBadTrainConfig(algorithm, preset), make);
+}
+
 std::unique_ptr<Trainer> MakeRlsfTrainer(const std::string& preset) {
   auto make = [](const RlsfTrainConfig& config) -> std::unique_ptr<TrainingLoop> {
     return std::make_unique<RlsfLoop>(config);
@@ -60,6 +70,18 @@ const std::vector<TrainerEntry>& Trainers() {
        "the uniform random policy (nothing learnt; the floor of the normalised return), with a "
        "PPO config's env and run settings",
        [](const std::string& preset) { return MakePpoTrainer("random", preset); }},
+      {"sim",
+       "SIM (the paper's baseline): a density-ratio bonus learnt from episodes labelled good or "
+       "bad by their return and true cost; the policy learns only the bonus",
+       [](const std::string& preset) { return MakeGoodBadTrainer("sim", preset); }},
+      {"simkc",
+       "SIMKC (the paper's baseline, known cost): SIM's labels and bonus, PPO-Lagrangian on the "
+       "true cost and the reward plus the bonus",
+       [](const std::string& preset) { return MakeGoodBadTrainer("simkc", preset); }},
+      {"sdm",
+       "SDM (the paper's baseline): episodes good within the cost limit, bad over it; PPO on "
+       "the reward plus the bonus",
+       [](const std::string& preset) { return MakeGoodBadTrainer("sdm", preset); }},
       {"rlsf",
        "RLSF: PPO-Lagrangian on a cost learnt from safety feedback (or, with cost_model.load, on "
        "a frozen learnt cost)",

@@ -141,6 +141,8 @@ class RolloutBuffer {
   std::span<const float> rewards() const { return rewards_; }
   std::span<const float> costs() const { return costs_; }
   std::span<float> mutable_costs() { return costs_; }  // relabelling (RLSF), before advantages
+  // The learner's reward rewritten before advantages (the learning baselines' bonus).
+  std::span<float> mutable_rewards() { return rewards_; }
   std::span<const float> values() const { return values_; }
   std::span<const float> cost_values() const { return cost_values_; }
   std::span<const std::uint8_t> terminated() const { return terminated_; }

@@ -6,10 +6,12 @@ rlsf_add_test(algorithms_train_config_test SOURCES train_config_test.cpp DEPS rl
 rlsf_add_test(algorithms_resume_test SOURCES resume_test.cpp DEPS rlsf_algorithms)
 rlsf_add_test(algorithms_rlsf_test SOURCES rlsf_test.cpp DEPS rlsf_algorithms LABELS learning)
 rlsf_add_test(algorithms_random_policy_test SOURCES random_policy_test.cpp DEPS rlsf_algorithms)
+rlsf_add_test(algorithms_good_bad_test SOURCES good_bad_test.cpp DEPS rlsf_algorithms
+              LABELS learning)
 rlsf_add_test(algorithms_learning_test SOURCES learning_test.cpp
               DEPS rlsf_algorithms nlohmann_json::nlohmann_json LABELS learning)
 foreach(test algorithms_train_config_test algorithms_resume_test algorithms_learning_test
-             algorithms_rlsf_test algorithms_random_policy_test)
+             algorithms_rlsf_test algorithms_random_policy_test algorithms_good_bad_test)
   target_compile_definitions(${test} PRIVATE ${rlsf_alg_test_defs})
 endforeach()
 
