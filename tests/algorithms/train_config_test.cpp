@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -63,6 +64,54 @@ TEST(TrainConfigTest, EveryConfigFileLoadsAndItsResolvedYamlReadsBackToItself) {
     ++files;
   }
   EXPECT_GE(files, 3);
+}
+
+// The paper table compares methods on the same policy settings: on every task, the PPO, the
+// PPO-Lagrangian and the RLSF config resolve to the same env, run, policy, critic, normaliser,
+// advantages and update values, and the PPO-Lagrangian and RLSF ones to the same multiplier.
+TEST(TrainConfigTest, EveryTasksMethodsShareThePolicySettings) {
+  const std::vector<std::string> shared = {
+      "seed",    "threads",     "env.",        "run.",    "policy.",
+      "critic.", "normalizer.", "advantages.", "update.", "constraint.cost_limit"};
+  const auto values = [&](const ConfiguredTrainer& t, const std::vector<std::string>& prefixes) {
+    std::map<std::string, std::string> kept;
+    for (const auto& field : t.schema->fields()) {
+      for (const std::string& prefix : prefixes) {
+        if (field->key().rfind(prefix, 0) == 0) kept[field->key()] = field->Format();
+      }
+    }
+    return kept;
+  };
+  int tasks = 0;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::string(RLSF_SOURCE_DIR) + "/configs")) {
+    const std::string file = entry.path().filename().string();
+    const std::string suffix = "_ppo_lag.yaml";
+    if (file.size() <= suffix.size() ||
+        file.compare(file.size() - suffix.size(), suffix.size(), suffix) != 0) {
+      continue;
+    }
+    const std::string task = file.substr(0, file.size() - suffix.size());
+    const std::string ppo = ConfigPath(task + "_ppo.yaml"), rlsf = ConfigPath(task + "_rlsf.yaml");
+    if (!std::filesystem::exists(ppo) || !std::filesystem::exists(rlsf)) continue;
+    if (task.rfind("pendulum", 0) != 0 && !RLSF_HAVE_MUJOCO) continue;
+    SCOPED_TRACE(task);
+    const ConfiguredTrainer lagrangian = Configure(ConfigPath(file));
+    const ConfiguredTrainer unconstrained = Configure(ppo);
+    const ConfiguredTrainer learnt = Configure(rlsf);
+    // PPO has no use for the cost's advantages.
+    auto without_cost = [](std::map<std::string, std::string> kept) {
+      std::erase_if(kept,
+                    [](const auto& kv) { return kv.first.rfind("advantages.cost_", 0) == 0; });
+      return kept;
+    };
+    EXPECT_EQ(without_cost(values(unconstrained, shared)),
+              without_cost(values(lagrangian, shared)));
+    EXPECT_EQ(values(learnt, shared), values(lagrangian, shared));
+    EXPECT_EQ(values(learnt, {"multiplier."}), values(lagrangian, {"multiplier."}));
+    ++tasks;
+  }
+  EXPECT_GE(tasks, 14);
 }
 
 TEST(TrainConfigTest, ResolvedConfigSpellsOutEveryDefault) {
