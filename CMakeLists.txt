@@ -70,8 +70,8 @@ if(RLSF_BUILD_BENCHMARKS)
 endif()
 
 # Modules in dependency order: core <- solvers <- cost_learning, policy; envs <- core; algorithms on
-# top; experiments <- algorithms; apps and notebooks_export outermost.
-foreach(module core solvers envs cost_learning policy algorithms experiments theory_checks notebooks_export apps)
+# top; render <- envs; experiments <- algorithms; apps and notebooks_export outermost.
+foreach(module core solvers envs cost_learning policy render algorithms experiments theory_checks notebooks_export apps)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

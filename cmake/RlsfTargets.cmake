@@ -31,10 +31,10 @@ endfunction()
 
 # The module graph of DESIGN.md: which modules each module's libraries may link (dependencies point
 # one way: core <- solvers <- cost_learning, policy; envs <- core; algorithms on top; experiments
-# <- algorithms; theory_checks <- cost_learning; notebooks_export <- core). A library belongs to the
-# module its name starts with (rlsf_envs_mujoco is envs). rlsf_check_module_graph() fails the
-# configure step when a library links what the graph does not allow; call it once all targets
-# exist.
+# <- algorithms; theory_checks <- cost_learning; render <- envs; notebooks_export <- render). A
+# library belongs to the module its name starts with (rlsf_envs_mujoco is envs).
+# rlsf_check_module_graph() fails the configure step when a library links what the graph does not
+# allow; call it once all targets exist.
 set(rlsf_module_graph
     "core:"
     "solvers:core"
@@ -46,7 +46,7 @@ set(rlsf_module_graph
     "theory_checks:cost_learning,solvers,core"
     "render:envs,cost_learning,solvers,core"
     "labelling:render,cost_learning,envs,solvers,core"
-    "notebooks_export:core")
+    "notebooks_export:render,envs,cost_learning,solvers,core")
 
 # The module of library `target` (rlsf_<module>[_...]) into `out`, or "" for none.
 function(rlsf_module_of target out)

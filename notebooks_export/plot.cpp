@@ -10,12 +10,12 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "render/canvas.h"
+
 namespace rlsf::notebooks_export {
 namespace {
 
-struct Rgb {
-  double r, g, b;
-};
+using render::Rgb;
 
 // matplotlib's default cycle, so that the PNG files and the notebook's plots agree.
 constexpr Rgb kPalette[] = {{0.122, 0.467, 0.706}, {1.000, 0.498, 0.055}, {0.173, 0.627, 0.173},
@@ -26,13 +26,6 @@ constexpr std::size_t kPaletteSize = sizeof(kPalette) / sizeof(kPalette[0]);
 constexpr std::size_t kMaxMarkedPoints = 40;  // a line with more points has no markers
 
 Rgb Colour(std::size_t series) { return kPalette[series % kPaletteSize]; }
-
-struct SurfaceDeleter {
-  void operator()(cairo_surface_t* surface) const { cairo_surface_destroy(surface); }
-};
-struct ContextDeleter {
-  void operator()(cairo_t* cr) const { cairo_destroy(cr); }
-};
 
 struct Range {
   double min = std::numeric_limits<double>::infinity();
@@ -298,38 +291,6 @@ void DrawLegend(cairo_t* cr, const std::vector<LegendEntry>& entries, const Fram
   }
 }
 
-cairo_status_t AppendToString(void* closure, const unsigned char* data, unsigned int length) {
-  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
-  return CAIRO_STATUS_SUCCESS;
-}
-
-// Runs `draw` on a fresh surface and returns the PNG bytes.
-template <typename Draw>
-std::string Render(ImageSize size, const Draw& draw) {
-  const std::unique_ptr<cairo_surface_t, SurfaceDeleter> surface(
-      cairo_image_surface_create(CAIRO_FORMAT_RGB24, size.width, size.height));
-  if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS) {
-    throw std::runtime_error(std::string("cairo: ") +
-                             cairo_status_to_string(cairo_surface_status(surface.get())));
-  }
-  {
-    const std::unique_ptr<cairo_t, ContextDeleter> cr(cairo_create(surface.get()));
-    draw(cr.get());
-    if (cairo_status(cr.get()) != CAIRO_STATUS_SUCCESS) {
-      throw std::runtime_error(std::string("cairo: ") +
-                               cairo_status_to_string(cairo_status(cr.get())));
-    }
-  }
-  cairo_surface_flush(surface.get());
-  std::string png;
-  const cairo_status_t status =
-      cairo_surface_write_to_png_stream(surface.get(), AppendToString, &png);
-  if (status != CAIRO_STATUS_SUCCESS) {
-    throw std::runtime_error(std::string("cairo: ") + cairo_status_to_string(status));
-  }
-  return png;
-}
-
 bool Finite(double a, double b) { return std::isfinite(a) && std::isfinite(b); }
 
 void ClipToFrame(cairo_t* cr, const Frame& frame) {
@@ -442,7 +403,7 @@ std::string RenderPng(const LineChart& chart, ImageSize size) {
     y_data.Add(chart.reference_y);
     entries.push_back({chart.reference_label, {0.35, 0.35, 0.35}, true, false});
   }
-  return Render(size, [&](cairo_t* cr) {
+  return render::RenderPng(size, [&](cairo_t* cr) {
     LegendLayout legend;
     const Frame frame = OpenChart(cr, chart, x_data, y_data, entries, size, &legend);
     for (std::size_t k = 0; k < chart.series.size(); ++k) {
@@ -485,7 +446,7 @@ std::string RenderPng(const MarkerChart& chart, ImageSize size) {
   }
   // Room on the right for the labels of the rightmost points.
   if (!x_data.empty()) x_data.Add(x_data.max + 0.12 * std::max(x_data.max - x_data.min, 1e-9));
-  return Render(size, [&](cairo_t* cr) {
+  return render::RenderPng(size, [&](cairo_t* cr) {
     LegendLayout legend;
     const Frame frame = OpenChart(cr, chart, x_data, y_data, entries, size, &legend);
     for (std::size_t k = 0; k < chart.series.size(); ++k) {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "notebooks_export/plan.h"
+#include "render/canvas.h"
 
 namespace rlsf::notebooks_export {
 
@@ -39,10 +40,7 @@ struct MarkerChart {
   std::vector<MarkerSeries> series;
 };
 
-struct ImageSize {
-  int width = 960;
-  int height = 560;
-};
+using ImageSize = render::ImageSize;  // 960 x 560 unless given
 
 // PNG file contents; std::runtime_error if cairo fails.
 std::string RenderPng(const LineChart& chart, ImageSize size = {});
