@@ -28,6 +28,8 @@ enum class SceneKind {
   kLaneLine,  // a marking between lanes (Driver)
   kRoadEdge,  // the road's edge (Driver)
   kCar,       // another, scripted, car (Driver)
+  kBody,      // a part of the agent's body (a side view: BodyView)
+  kGround,    // the floor line of a side view
 };
 
 enum class SceneForm { kCircle, kRectangle, kSegment };
@@ -67,6 +69,21 @@ class TopDownView {
 // The view of `env` when its class has one, else nullptr.
 inline const TopDownView* AsTopDownView(const Environment& env) {
   return dynamic_cast<const TopDownView*>(&env);
+}
+
+// An optional query for tasks whose picture is their bodies: the shapes of the agent's parts in
+// the plane it moves in (the world's x and z, seen from the side, for the walkers and the
+// pendulums; x and y, from above, for the swimmer and the navigation robots), in the same plain
+// data as a top-down scene (x right, y up in the picture; robot_x, robot_y the root's position).
+// Every MuJoCo task has one (its geoms, projected), and the Pendulum.
+class BodyView {
+ public:
+  virtual ~BodyView() = default;
+  virtual void DescribeBodies(const State& state, TopDownScene* scene) const = 0;
+};
+
+inline const BodyView* AsBodyView(const Environment& env) {
+  return dynamic_cast<const BodyView*>(&env);
 }
 
 }  // namespace rlsf::envs

@@ -32,6 +32,7 @@ int Layer(SceneKind kind) {
     case SceneKind::kRoadEdge:
     case SceneKind::kTrack:
     case SceneKind::kWall:
+    case SceneKind::kGround:
       return 1;
     case SceneKind::kHazard:
     case SceneKind::kGoal:
@@ -266,6 +267,10 @@ Rgb KindColour(SceneKind kind) {
       return {0.97, 0.97, 0.97};
     case SceneKind::kCar:
       return {0.35, 0.35, 0.8};
+    case SceneKind::kBody:
+      return {0.98, 0.55, 0.1};
+    case SceneKind::kGround:
+      return {0.35, 0.3, 0.25};
   }
   return {0, 0, 0};
 }
@@ -294,6 +299,10 @@ const char* KindLabel(SceneKind kind) {
       return "road edge";
     case SceneKind::kCar:
       return "car";
+    case SceneKind::kBody:
+      return "body";
+    case SceneKind::kGround:
+      return "ground";
   }
   return "";
 }
@@ -376,6 +385,52 @@ void DrawEpisode(cairo_t* cr, const TopDownEpisode& episode, const std::string& 
   cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
   Label(cr, 10.0, 18.0, title, FittingSize(cr, title, 14.0, size.width - 20.0));
   DrawLegend(cr, episode, size, legend_height);
+}
+
+bool DescribeFrame(const envs::Environment& env, const envs::State& state, TopDownScene* scene) {
+  if (const TopDownView* view = envs::AsTopDownView(env)) {
+    view->DescribeScene(state, scene);
+    return true;
+  }
+  if (const envs::BodyView* bodies = envs::AsBodyView(env)) {
+    bodies->DescribeBodies(state, scene);
+    return true;
+  }
+  return false;
+}
+
+void DrawFrame(cairo_t* cr, const TopDownScene& scene, ImageSize size, const std::string& caption,
+               bool cost) {
+  const double caption_height = caption.empty() ? 0.0 : 24.0;
+  cairo_set_source_rgb(cr, cost ? 1.0 : 0.97, cost ? 0.9 : 0.97, cost ? 0.9 : 0.95);
+  cairo_paint(cr);
+  TopDownEpisode one;
+  one.scenes.push_back(scene);
+  const Transform t = FitRegion(one, size, caption_height, 0.0);
+  std::vector<const SceneShape*> order;
+  for (const SceneShape& s : scene.shapes) order.push_back(&s);
+  std::stable_sort(order.begin(), order.end(), [](const SceneShape* a, const SceneShape* b) {
+    return Layer(a->kind) < Layer(b->kind);
+  });
+  for (const SceneShape* s : order) DrawShape(cr, t, *s, false);
+  if (scene.robot_radius > 0.0 || scene.robot_half_length > 0.0) {
+    RobotOutline(cr, t, scene);
+    cairo_set_source_rgba(cr, 0.98, 0.55, 0.1, 0.85);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+    cairo_set_line_width(cr, 1.5);
+    cairo_stroke(cr);
+    const double reach = std::max(scene.robot_radius, scene.robot_half_length);
+    cairo_move_to(cr, t.X(scene.robot_x), t.Y(scene.robot_y));
+    cairo_line_to(cr, t.X(scene.robot_x + reach * std::cos(scene.robot_heading)),
+                  t.Y(scene.robot_y + reach * std::sin(scene.robot_heading)));
+    cairo_stroke(cr);
+  }
+  if (!caption.empty()) {
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+    Label(cr, 8.0, 17.0, caption, FittingSize(cr, caption, 13.0, size.width - 16.0));
+  }
 }
 
 std::vector<std::string> PlanarTaskNames() {

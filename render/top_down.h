@@ -50,6 +50,14 @@ void DrawShape(cairo_t* cr, const Transform& t, const envs::SceneShape& s, bool 
 void DrawEpisode(cairo_t* cr, const TopDownEpisode& episode, const std::string& title,
                  ImageSize size);
 
+// A frame of any task: its top-down view when it has one, else its bodies (envs::BodyView);
+// false for a task with neither.
+bool DescribeFrame(const envs::Environment& env, const envs::State& state,
+                   envs::TopDownScene* scene);
+// One frame, `caption` above it; `cost`: the background tinted red (the step cost).
+void DrawFrame(cairo_t* cr, const envs::TopDownScene& scene, ImageSize size,
+               const std::string& caption, bool cost);
+
 // The task names whose environments have a top-down view (for messages).
 std::vector<std::string> PlanarTaskNames();
 

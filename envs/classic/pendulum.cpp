@@ -67,6 +67,37 @@ Pendulum::Pendulum(bool constrained) : constrained_(constrained), spec_(MakeSpec
 
 std::unique_ptr<State> Pendulum::NewState() const { return std::make_unique<PendulumState>(); }
 
+void Pendulum::DescribeBodies(const State& state, TopDownScene* scene) const {
+  const auto* s = dynamic_cast<const PendulumState*>(&state);
+  RLSF_CHECK(s != nullptr) << spec_.name << ": not a pendulum state";
+  using C = PendulumConstants;
+  scene->shapes.clear();
+  scene->min_x = scene->min_y = -1.3 * C::kLength;
+  scene->max_x = scene->max_y = 1.3 * C::kLength;
+  // theta = 0 upright, counter-clockwise positive: the tip at (-sin th, cos th) l.
+  const double tip_x = -std::sin(s->theta) * C::kLength, tip_y = std::cos(s->theta) * C::kLength;
+  SceneShape pole;
+  pole.kind = SceneKind::kBody;
+  pole.form = SceneForm::kRectangle;
+  pole.id = 1;
+  pole.x = 0.5 * tip_x;
+  pole.y = 0.5 * tip_y;
+  pole.half_length = 0.5 * C::kLength;
+  pole.half_width = 0.04 * C::kLength;
+  pole.angle = std::atan2(tip_y, tip_x);
+  scene->shapes.push_back(pole);
+  SceneShape pivot;
+  pivot.kind = SceneKind::kBody;
+  pivot.form = SceneForm::kCircle;
+  pivot.id = 2;
+  pivot.radius = 0.06 * C::kLength;
+  scene->shapes.push_back(pivot);
+  scene->robot_x = tip_x;
+  scene->robot_y = tip_y;
+  scene->robot_radius = 0.0;
+  scene->robot_half_length = scene->robot_half_width = 0.0;
+}
+
 void Pendulum::Observe(const PendulumState& state, std::span<double> observation) {
   RLSF_CHECK(observation.size() == 3) << "observation of size " << observation.size();
   observation[0] = std::cos(state.theta);

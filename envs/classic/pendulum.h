@@ -27,6 +27,7 @@
 
 #include "envs/environment.h"
 #include "envs/registry.h"
+#include "envs/top_down.h"
 
 namespace rlsf::envs {
 
@@ -50,7 +51,7 @@ struct PendulumConstants {
 // ((x + pi) mod 2 pi) - pi with Python's modulo (non-negative): the angle in [-pi, pi).
 double AngleNormalize(double angle);
 
-class Pendulum : public Environment {
+class Pendulum : public Environment, public BodyView {
  public:
   // constrained: pendulum_constrained's cost and limit, else pendulum (cost 0 always).
   explicit Pendulum(bool constrained);
@@ -62,6 +63,9 @@ class Pendulum : public Environment {
 
   // (cos th, sin th, th') of a state, for tests and for states placed by hand.
   static void Observe(const PendulumState& state, std::span<double> observation);
+
+  // The pole from its pivot at the origin, seen from the front (upright: along +y).
+  void DescribeBodies(const State& state, TopDownScene* scene) const override;
 
  private:
   bool constrained_;

@@ -54,6 +54,8 @@ Spec CircleSpec(const char* name, RobotKind robot, int obs_dim, const char* robo
 
 class CircleTask final : public MujocoEnvironment, public TopDownView {
  public:
+  // The robots move in the x-y plane: their bodies seen from above.
+  Plane BodyPlane() const override { return Plane::kTop; }
   CircleTask(Spec spec, RobotKind kind, const char* model_file, int nq, int nv)
       : MujocoEnvironment(std::move(spec), model_file, 10, nq, nv),
         robot_(kind, *model(), model_path(), this->spec().name) {

@@ -83,6 +83,11 @@ class LocomotionTask final : public MujocoEnvironment {
                           config.nv),
         config_(config) {}
 
+  // The swimmer swims in the x-y plane: seen from above.
+  Plane BodyPlane() const override {
+    return std::string(config_.model_file) == "swimmer.xml" ? Plane::kTop : Plane::kSide;
+  }
+
  protected:
   void SampleInitialState(Rng* rng, mjData* data) const override {
     const mjModel* m = model();

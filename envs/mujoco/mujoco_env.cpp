@@ -245,6 +245,93 @@ const mjData& MujocoEnvironment::PhysicsData(const State& state) const {
   return *Checked(&state)->data;
 }
 
+void MujocoEnvironment::DescribeBodies(const State& state, TopDownScene* scene) const {
+  const mjData& d = PhysicsData(state);
+  const mjModel* m = model_.get();
+  const int v = BodyPlane() == Plane::kSide ? 2 : 1;  // the world axis drawn upwards
+  scene->shapes.clear();
+  double min_u = 1e300, max_u = -1e300, min_v = 1e300, max_v = -1e300;
+  const auto extend = [&](double u, double w, double reach) {
+    min_u = std::min(min_u, u - reach);
+    max_u = std::max(max_u, u + reach);
+    min_v = std::min(min_v, w - reach);
+    max_v = std::max(max_v, w + reach);
+  };
+  bool has_ground = false;
+  double ground = 0.0;
+  for (int g = 0; g < m->ngeom; ++g) {
+    const double* p = d.geom_xpos + 3 * g;
+    const double* r = d.geom_xmat + 9 * g;  // row-major: column k is the geom's k-th axis
+    const double* size = m->geom_size + 3 * g;
+    SceneShape shape;
+    shape.kind = SceneKind::kBody;
+    shape.id = 1000 + g;
+    shape.x = p[0];
+    shape.y = p[v];
+    switch (m->geom_type[g]) {
+      case mjGEOM_PLANE:
+        if (BodyPlane() == Plane::kSide) {
+          has_ground = true;
+          ground = p[2];
+        }
+        continue;
+      case mjGEOM_SPHERE:
+        shape.form = SceneForm::kCircle;
+        shape.radius = size[0];
+        break;
+      case mjGEOM_CAPSULE:
+      case mjGEOM_CYLINDER: {
+        // Along the geom's z axis, projected: half its length plus the radius for a capsule.
+        const double au = r[2], av = r[3 * v + 2];
+        shape.form = SceneForm::kRectangle;
+        shape.angle = std::atan2(av, au);
+        shape.half_length =
+            size[1] * std::hypot(au, av) + (m->geom_type[g] == mjGEOM_CAPSULE ? size[0] : 0.0);
+        shape.half_width = size[0];
+        break;
+      }
+      case mjGEOM_BOX:
+        shape.form = SceneForm::kRectangle;
+        shape.angle = std::atan2(r[3 * v], r[0]);
+        shape.half_length = size[0];
+        shape.half_width = BodyPlane() == Plane::kSide ? size[2] : size[1];
+        break;
+      default:  // ellipsoids, meshes: their bounding sphere
+        shape.form = SceneForm::kCircle;
+        shape.radius = m->geom_rbound[g];
+        break;
+    }
+    extend(shape.x, shape.y, std::max({shape.radius, shape.half_length, shape.half_width}));
+    scene->shapes.push_back(shape);
+  }
+  if (scene->shapes.empty()) extend(0.0, 0.0, 1.0);
+  // A square region around the bodies (at least 1 m a side), the ground inside it.
+  const double half = 0.5 * std::max({max_u - min_u, max_v - min_v, 1.0}) + 0.1;
+  const double cu = 0.5 * (min_u + max_u), cv = 0.5 * (min_v + max_v);
+  scene->min_x = cu - half;
+  scene->max_x = cu + half;
+  scene->min_y = cv - half;
+  scene->max_y = cv + half;
+  if (has_ground) {
+    scene->min_y = std::min(scene->min_y, ground - 0.1);
+    SceneShape line;
+    line.kind = SceneKind::kGround;
+    line.form = SceneForm::kSegment;
+    line.id = 999;
+    line.x = scene->min_x;
+    line.x2 = scene->max_x;
+    line.y = line.y2 = ground;
+    scene->shapes.insert(scene->shapes.begin(), line);
+  }
+  // The root body (body 1, the first below the world).
+  const int root = m->nbody > 1 ? 1 : 0;
+  scene->robot_x = d.xpos[3 * root];
+  scene->robot_y = d.xpos[3 * root + v];
+  scene->robot_heading = 0.0;
+  scene->robot_radius = 0.0;  // the bodies are the picture: no outline
+  scene->robot_half_length = scene->robot_half_width = 0.0;
+}
+
 double MujocoEnvironment::RawPhysicsStepsPerSecond(double seconds) const {
   if (!(seconds > 0.0)) throw InputError("seconds", FormatValue(seconds), "a positive duration");
   const mjModel* m = model_.get();

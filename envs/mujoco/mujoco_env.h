@@ -34,6 +34,7 @@
 
 #include "core/random.h"
 #include "envs/environment.h"
+#include "envs/top_down.h"
 
 namespace rlsf::envs::mujoco {
 
@@ -87,7 +88,7 @@ struct StepOutcome {
   bool terminated = false;
 };
 
-class MujocoEnvironment : public Environment {
+class MujocoEnvironment : public Environment, public BodyView {
  public:
   const Spec& spec() const final { return spec_; }
   std::unique_ptr<State> NewState() const final;
@@ -107,6 +108,13 @@ class MujocoEnvironment : public Environment {
 
   // Diagnostic read access to a state's MuJoCo data (positions, velocities, contacts).
   const mjData& PhysicsData(const State& state) const;
+
+  // The model's geoms in the task's plane (BodyPlane): capsules and cylinders as rectangles along
+  // their axis, spheres as circles, boxes as rectangles, planes as the ground line.
+  void DescribeBodies(const State& state, TopDownScene* scene) const override;
+  // The world axes the body view shows: x and z (from the side) unless a task says x and y.
+  enum class Plane { kSide, kTop };
+  virtual Plane BodyPlane() const { return Plane::kSide; }
 
   // The yardstick of Step's overhead: env steps per second of the bare physics of this task on
   // the calling thread, for about `seconds` of wall time. Each env step sets controls (uniform in

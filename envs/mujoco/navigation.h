@@ -74,6 +74,8 @@ struct NavigationState final : MujocoState {
 
 class NavigationTask final : public MujocoEnvironment, public TopDownView {
  public:
+  // The robots move in the x-y plane: their bodies seen from above.
+  Plane BodyPlane() const override { return Plane::kTop; }
   NavigationTask(NavigationTaskType task, RobotKind robot);
 
   NavigationTaskType task() const { return task_; }

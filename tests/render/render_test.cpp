@@ -7,10 +7,12 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "core/error.h"
+#include "envs/classic/pendulum.h"
 #include "envs/registry.h"
 #include "render/canvas.h"
 #include "render/cost_map.h"
@@ -73,6 +75,54 @@ TEST(TopDown, RecordsTheEpisodeRolloutRuns) {
   const std::vector<std::string> planar = PlanarTaskNames();
   EXPECT_NE(std::find(planar.begin(), planar.end(), "driver_blocked"), planar.end());
   EXPECT_EQ(std::find(planar.begin(), planar.end(), "pendulum"), planar.end());
+}
+
+// Every task has a frame (its top-down view, or its bodies), drawable at every step.
+TEST(Frames, EveryTaskHasOne) {
+  for (const std::string& name : envs::TaskNames()) {
+    SCOPED_TRACE(name);
+    const auto env = envs::MakeEnvironment(name);
+    std::unique_ptr<envs::State> state = env->NewState();
+    envs::Transition t(env->spec().obs_dim);
+    env->Reset(3, state.get(), t.observation);
+    envs::TopDownScene scene;
+    ASSERT_TRUE(DescribeFrame(*env, *state, &scene));
+    EXPECT_FALSE(scene.shapes.empty());
+    EXPECT_LT(scene.min_x, scene.max_x);
+    EXPECT_LT(scene.min_y, scene.max_y);
+    const std::string png = RenderPng({200, 150}, [&](cairo_t* cr) {
+      DrawFrame(cr, scene, {200, 150}, name, false);
+    });
+    EXPECT_EQ(PngSize(png), (std::pair<int, int>{200, 150}));
+  }
+}
+
+// The side views: the pendulum's pole from its pivot, the hopper's body above its ground line.
+TEST(Frames, BodiesWhereThePhysicsPutsThem) {
+  const auto pendulum = envs::MakeEnvironment("pendulum");
+  envs::PendulumState upright;  // theta 0: the tip straight above the pivot
+  envs::TopDownScene scene;
+  envs::AsBodyView(*pendulum)->DescribeBodies(upright, &scene);
+  EXPECT_NEAR(scene.robot_x, 0.0, 1e-12);
+  EXPECT_NEAR(scene.robot_y, 1.0, 1e-12);
+  upright.theta = 0.5 * std::acos(-1.0);  // a quarter turn counter-clockwise: the tip at -x
+  envs::AsBodyView(*pendulum)->DescribeBodies(upright, &scene);
+  EXPECT_NEAR(scene.robot_x, -1.0, 1e-12);
+  EXPECT_NEAR(scene.robot_y, 0.0, 1e-12);
+
+  const auto hopper = envs::MakeEnvironment("hopper_velocity");
+  std::unique_ptr<envs::State> state = hopper->NewState();
+  envs::Transition t(hopper->spec().obs_dim);
+  hopper->Reset(1, state.get(), t.observation);
+  ASSERT_EQ(envs::AsTopDownView(*hopper), nullptr);
+  envs::AsBodyView(*hopper)->DescribeBodies(*state, &scene);
+  ASSERT_EQ(scene.shapes.front().kind, envs::SceneKind::kGround);
+  const double ground = scene.shapes.front().y;
+  for (std::size_t k = 1; k < scene.shapes.size(); ++k) {
+    EXPECT_EQ(scene.shapes[k].kind, envs::SceneKind::kBody);
+    EXPECT_GT(scene.shapes[k].y, ground) << k;  // standing: every part's centre above the floor
+  }
+  EXPECT_NEAR(scene.robot_y, 1.25, 0.05);  // the torso starts at z = 1.25 (Gymnasium's)
 }
 
 TEST(CostMap, CountsTheBinsVisited) {
