@@ -47,17 +47,17 @@ void GoodBadOptions::DeclareFields(Fields& f) {
   f.Section("classifier", &classifier, "the density-ratio classifier's fit");
 }
 
-GoodBadTrainConfig::GoodBadTrainConfig(std::string algorithm_name, std::string preset_name)
-    : algorithm(std::move(algorithm_name)), preset(std::move(preset_name)) {
+GoodBadTrainConfig::GoodBadTrainConfig(std::string algorithm_name, std::string preset_name) {
+  algorithm = std::move(algorithm_name);
+  preset = std::move(preset_name);
   ApplyPreset(preset, &env, &agent);
 }
 
 void GoodBadTrainConfig::DeclareFields(Fields& f) {
   // The constraint and multiplier keys are declared for every mode, so that a task's
   // PPO-Lagrangian config runs any of them; only SIMKC uses them.
-  DeclareCommonFields(f, &algorithm,
-                      "a learning baseline of the paper: sim, simkc or sdm (RLSF_SPEC section 9)",
-                      &preset, &seed, &threads, &env, &constraint, &run, &agent, true);
+  DeclareCommonFields(
+      f, "a learning baseline of the paper: sim, simkc or sdm (RLSF_SPEC section 9)", true);
   f.Section("good_bad", &good_bad, "the baselines' episode labels, classifier and bonus");
 }
 

@@ -60,17 +60,9 @@ struct GoodBadOptions {
   void DeclareFields(config::Fields& f);
 };
 
-struct GoodBadTrainConfig {
+struct GoodBadTrainConfig : CommonTrainConfig {  // algorithm: sim, simkc or sdm
   GoodBadTrainConfig(std::string algorithm_name, std::string preset_name = "default");
 
-  std::string algorithm;  // sim, simkc or sdm
-  std::string preset;
-  std::uint64_t seed = 1;
-  int threads = 1;
-  EnvOptions env;
-  ConstraintOptions constraint;
-  RunOptions run;
-  policy::AgentOptions agent;
   GoodBadOptions good_bad;
 
   GoodBadMode mode() const { return GoodBadModeOf(algorithm); }

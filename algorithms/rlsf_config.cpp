@@ -132,15 +132,16 @@ void BufferConfig::DeclareFields(Fields& f) {
       .Min(1);
 }
 
-RlsfTrainConfig::RlsfTrainConfig(std::string preset_name) : preset(std::move(preset_name)) {
+RlsfTrainConfig::RlsfTrainConfig(std::string preset_name) {
+  algorithm = "rlsf";
+  preset = std::move(preset_name);
   ApplyPreset(preset, &env, &agent);
   agent.use_cost = true;
   constraint.offset_is_threshold_bonus = true;
 }
 
 void RlsfTrainConfig::DeclareFields(Fields& f) {
-  DeclareCommonFields(f, &algorithm, "RLSF: PPO-Lagrangian on a cost learnt from safety feedback",
-                      &preset, &seed, &threads, &env, &constraint, &run, &agent, true);
+  DeclareCommonFields(f, "RLSF: PPO-Lagrangian on a cost learnt from safety feedback", true);
   f.Section("feedback", &feedback, "segments and who labels them");
   f.Section("queries", &queries, "which trajectories are asked about, and how many");
   f.Section("cost_model", &cost_model, "the classifier of state safety");

@@ -101,17 +101,9 @@ struct BufferConfig {
   void DeclareFields(config::Fields& f);
 };
 
-struct RlsfTrainConfig {
+struct RlsfTrainConfig : CommonTrainConfig {
   explicit RlsfTrainConfig(std::string preset_name = "default");
 
-  std::string algorithm = "rlsf";
-  std::string preset;
-  std::uint64_t seed = 1;
-  int threads = 1;
-  EnvOptions env;
-  ConstraintOptions constraint;
-  RunOptions run;
-  policy::AgentOptions agent;
   FeedbackConfig feedback;
   QueryConfig queries;
   CostModelConfig cost_model;

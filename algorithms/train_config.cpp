@@ -257,38 +257,37 @@ void ApplyPreset(const std::string& preset, EnvOptions* env, policy::AgentOption
   }
 }
 
-PpoTrainConfig::PpoTrainConfig(std::string algorithm_name, std::string preset_name)
-    : algorithm(std::move(algorithm_name)), preset(std::move(preset_name)) {
+PpoTrainConfig::PpoTrainConfig(std::string algorithm_name, std::string preset_name) {
+  algorithm = std::move(algorithm_name);
+  preset = std::move(preset_name);
   ApplyPreset(preset, &env, &agent);
   agent.use_cost = with_cost();
 }
 
-void DeclareCommonFields(Fields& f, std::string* algorithm, const std::string& algorithm_doc,
-                         std::string* preset, std::uint64_t* seed, int* threads, EnvOptions* env,
-                         ConstraintOptions* constraint, RunOptions* run,
-                         policy::AgentOptions* agent, bool with_cost) {
+void CommonTrainConfig::DeclareCommonFields(Fields& f, const std::string& algorithm_doc,
+                                            bool with_cost) {
   // Every trainer's name: the file may name one algorithm and --set another (the last wins, and
   // the trainer was chosen by that last value).
-  f.Add("algorithm", algorithm, algorithm_doc).Choices(TrainerNames());
-  f.Add("preset", preset, "the defaults every other key starts from").Choices(PresetNames());
-  f.Add("seed", seed, "the run seed: every random stream derives from it");
-  f.Add("threads", threads, "threads of env stepping and network passes (same count, same bits)")
+  f.Add("algorithm", &algorithm, algorithm_doc).Choices(TrainerNames());
+  f.Add("preset", &preset, "the defaults every other key starts from").Choices(PresetNames());
+  f.Add("seed", &seed, "the run seed: every random stream derives from it");
+  f.Add("threads", &threads, "threads of env stepping and network passes (same count, same bits)")
       .Range(1, 1024);
-  f.Section("env", env, "the task and the rollout");
+  f.Section("env", &env, "the task and the rollout");
   f.Section(
-      "constraint", constraint,
+      "constraint", &constraint,
       [with_cost](Fields& fields, ConstraintOptions& c) { c.DeclareFields(fields, with_cost); },
       "the cost limit");
-  f.Section("run", run, "budget, checkpoints, display");
-  DeclareAgentFields(f, agent, with_cost);
+  f.Section("run", &run, "budget, checkpoints, display");
+  DeclareAgentFields(f, &agent, with_cost);
 }
 
 void PpoTrainConfig::DeclareFields(Fields& f) {
-  DeclareCommonFields(f, &algorithm,
+  DeclareCommonFields(f,
                       algorithm == "random" ? "the uniform random policy"
                       : with_cost()         ? "PPO-Lagrangian with the true cost"
                                             : "PPO (unconstrained)",
-                      &preset, &seed, &threads, &env, &constraint, &run, &agent, with_cost());
+                      with_cost());
 }
 
 void PpoTrainConfig::Resolve(const envs::Spec& spec) {

@@ -72,11 +72,11 @@ void ApplyPreset(const std::string& preset, EnvOptions* env, policy::AgentOption
 const std::vector<std::string>& PresetNames();
 
 // The configuration of algorithms "ppo" (use_cost false) and "ppo_lagrangian".
-struct PpoTrainConfig {
-  explicit PpoTrainConfig(std::string algorithm_name = "ppo_lagrangian",
-                          std::string preset_name = "default");
-
-  std::string algorithm;  // "ppo", "ppo_lagrangian" or "random"
+// What every training config holds at its root: the top-level keys algorithm, preset, seed,
+// threads and the sections env, constraint, run, policy, critic, normalizer, advantages, update
+// and (with_cost) multiplier. Each algorithm's config derives from it and adds its own sections.
+struct CommonTrainConfig {
+  std::string algorithm;
   std::string preset;
   std::uint64_t seed = 1;
   int threads = 1;
@@ -85,21 +85,19 @@ struct PpoTrainConfig {
   RunOptions run;
   policy::AgentOptions agent;
 
-  // The constraint's keys are declared (random takes a PPO-Lagrangian config as it is, and uses
-  // nothing of the agent).
+  // The keys above; with_cost declares the learner's limit offset and the multiplier.
+  void DeclareCommonFields(config::Fields& f, const std::string& algorithm_doc, bool with_cost);
+};
+
+struct PpoTrainConfig : CommonTrainConfig {
+  explicit PpoTrainConfig(std::string algorithm_name = "ppo_lagrangian",
+                          std::string preset_name = "default");
+
   bool with_cost() const { return algorithm != "ppo"; }
   void DeclareFields(config::Fields& f);
   // After loading: the task's cost limit for -1, thread counts into the agent, checks that need
   // the task (InputError naming the key).
   void Resolve(const envs::Spec& spec);
 };
-
-// The top-level keys algorithm, preset, seed, threads and the sections env, constraint, run,
-// policy, critic, normalizer, advantages, update and multiplier, for any root struct that has these
-// members.
-void DeclareCommonFields(config::Fields& f, std::string* algorithm,
-                         const std::string& algorithm_doc, std::string* preset, std::uint64_t* seed,
-                         int* threads, EnvOptions* env, ConstraintOptions* constraint,
-                         RunOptions* run, policy::AgentOptions* agent, bool with_cost);
 
 }  // namespace rlsf::algorithms

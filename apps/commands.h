@@ -10,6 +10,17 @@ namespace rlsf::apps {
 
 using Action = std::function<int()>;
 
+// For unsigned flags (seeds): CLI11 converts "-1" to 2^64 - 1 without a word; this refuses a
+// leading minus.
+inline const CLI::Validator NotNegative(
+    [](const std::string& value) -> std::string {
+      if (!value.empty() && value.front() == '-') {
+        return "got '" + value + "', expected a non-negative integer";
+      }
+      return "";
+    },
+    "NOT NEGATIVE");
+
 void AddSolversCommands(CLI::App& app, Action& action);
 void AddEnvsCommands(CLI::App& app, Action& action);
 void AddCostCommands(CLI::App& app, Action& action);

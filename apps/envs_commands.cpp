@@ -190,16 +190,6 @@ int RunRollout(const RolloutFlags& f) {
   return 0;
 }
 
-// CLI11 converts "-1" to an unsigned 2^64 - 1 without a word: refuse a leading minus.
-const CLI::Validator NotNegative(
-    [](const std::string& value) -> std::string {
-      if (!value.empty() && value.front() == '-') {
-        return "got '" + value + "', expected a non-negative integer";
-      }
-      return "";
-    },
-    "NOT NEGATIVE");
-
 void AddRolloutCommand(CLI::App& app, Action& action) {
   auto flags = std::make_shared<RolloutFlags>();
   CLI::App* rollout = app.add_subcommand("rollout", "Run episodes of a fixed policy on a task");

@@ -8,8 +8,8 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"rlsf: constrained reinforcement learning with a cost learnt from safety feedback"};
-  app.set_version_flag("--version", std::string("rlsf ") + RLSF_VERSION + " (" +
-                                         RLSF_BUILD_OPTIONS + ")");
+  app.set_version_flag("--version",
+                       std::string("rlsf ") + RLSF_VERSION + " (" + RLSF_BUILD_OPTIONS + ")");
   app.require_subcommand(1);
   rlsf::apps::Action action;
   rlsf::apps::AddSolversCommands(app, action);

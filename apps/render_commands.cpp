@@ -191,16 +191,6 @@ int RunCostMap(const CostMapFlags& f) {
   return 0;
 }
 
-// CLI11 converts "-1" to an unsigned 2^64 - 1 without a word: refuse a leading minus.
-const CLI::Validator NotNegative(
-    [](const std::string& value) -> std::string {
-      if (!value.empty() && value.front() == '-') {
-        return "got '" + value + "', expected a non-negative integer";
-      }
-      return "";
-    },
-    "NOT NEGATIVE");
-
 }  // namespace
 
 void AddRenderCommands(CLI::App& app, Action& action) {

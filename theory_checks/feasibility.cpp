@@ -69,11 +69,8 @@ CheckReport CheckFeasibility(const FeasibilityOptions& options) {
   int unvisited = 0, overestimated_total = 0;
   for (int m = 0; m < options.cmdps; ++m) {
     Rng rng(options.seed, "feasibility/cmdp", static_cast<std::uint64_t>(m));
-    const TabularCmdp cmdp = RandomCmdp(options.cmdp, &rng);
-    const int segment_length =
-        options.segment_lengths[static_cast<std::size_t>(m) % options.segment_lengths.size()];
-    const FeedbackCounts counts =
-        UniformPolicyFeedback(cmdp, options.episodes, segment_length, &rng);
+    const auto [cmdp, segment_length, counts] =
+        SampleCmdpWithFeedback(options.cmdp, options.episodes, options.segment_lengths, m, &rng);
     const std::vector<double> c_star = estimator(counts);
     unvisited += cmdp.num_states - counts.visited_states();
     int overestimated = 0;

@@ -505,6 +505,15 @@ FeedbackCounts UniformPolicyFeedback(const TabularCmdp& cmdp, int episodes, int 
   return CollectFeedback(cmdp, UniformPolicy(cmdp), feedback_options, oracle, rng);
 }
 
+SampledCmdp SampleCmdpWithFeedback(const RandomCmdpOptions& options, int episodes,
+                                   const std::vector<int>& segment_lengths, int m, Rng* rng) {
+  SampledCmdp sample;
+  sample.cmdp = RandomCmdp(options, rng);
+  sample.segment_length = segment_lengths[static_cast<std::size_t>(m) % segment_lengths.size()];
+  sample.counts = UniformPolicyFeedback(sample.cmdp, episodes, sample.segment_length, rng);
+  return sample;
+}
+
 std::vector<double> OptimalClassifierCost(const FeedbackCounts& counts) {
   std::vector<double> cost(counts.n_good.size(), 0.0);
   for (std::size_t s = 0; s < cost.size(); ++s) cost[s] = counts.n_bad[s] > counts.n_good[s];

@@ -172,6 +172,16 @@ FeedbackCounts CollectFeedback(const TabularCmdp& cmdp, const Policy& behaviour,
 FeedbackCounts UniformPolicyFeedback(const TabularCmdp& cmdp, int episodes, int segment_length,
                                      Rng* rng);
 
+// The m-th CMDP of a check's family, drawn from `rng`, with the oracle's feedback on its uniform
+// policy's episodes cut into segments of segment_lengths[m % size].
+struct SampledCmdp {
+  TabularCmdp cmdp;
+  int segment_length = 0;
+  FeedbackCounts counts;
+};
+SampledCmdp SampleCmdpWithFeedback(const RandomCmdpOptions& options, int episodes,
+                                   const std::vector<int>& segment_lengths, int m, Rng* rng);
+
 // The optimal classifier's cost (Prop. 2 and 3): p*(s) = n_g / (n_g + n_b), c*(s) = 1[p* < 1/2]
 // = 1[n_b > n_g]; a state never seen gets p = 1/2 (what an unregistered TabularModel row gives)
 // and so c* = 0.

@@ -98,11 +98,8 @@ CheckReport CheckThresholdBonus(const ThresholdBonusOptions& options) {
   int lp_count = 0, total_queries = 0, estimates = 0;
   for (int m = 0; m < options.cmdps; ++m) {
     Rng rng(options.seed, "threshold_bonus/cmdp", static_cast<std::uint64_t>(m));
-    const TabularCmdp cmdp = RandomCmdp(options.cmdp, &rng);
-    const int segment_length =
-        options.segment_lengths[static_cast<std::size_t>(m) % options.segment_lengths.size()];
-    const FeedbackCounts counts =
-        UniformPolicyFeedback(cmdp, options.episodes, segment_length, &rng);
+    const auto [cmdp, segment_length, counts] =
+        SampleCmdpWithFeedback(options.cmdp, options.episodes, options.segment_lengths, m, &rng);
     const std::vector<double> c_star = estimator(counts);
     const double min_true = MinimumCost(cmdp, cmdp.cost);
     std::vector<double> negated(cmdp.cost.size());
