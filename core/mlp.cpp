@@ -63,13 +63,20 @@ constexpr char kFormatTag[8] = {'R', 'L', 'S', 'F', 'M', 'L', 'P', '\0'};
 constexpr int kMaxLayers = 1024;
 constexpr std::uint64_t kMaxWidth = 1u << 24;
 constexpr std::uint64_t kMaxParameters = std::uint64_t{1} << 30;
-// Below this many rows a thread, splitting the batch costs more than it saves.
+// A batch is cut into chunks whose number depends on the batch alone, never on the thread count,
+// and the chunks' gradients are summed in chunk order, so that a result is the same bits on any
+// number of threads: the partition is the one a 2-thread split uses (below 2 kMinRowsPerThread
+// rows one chunk, else 2 x min(batch / (2 kMinRowsPerChunk), kChunksPerThread), at least 2),
+// executed by however many threads there are (at most one a chunk), each claiming whichever chunk
+// is next, so that a thread slowed down by another process does not hold up the others.
 constexpr int kMinRowsPerThread = 32;
-// A large batch is cut into up to this many chunks a thread, claimed by whichever thread is free,
-// so that a thread slowed down by another process (the machine is shared) does not hold up the
-// others; a chunk keeps at least kMinRowsPerChunk rows.
 constexpr int kChunksPerThread = 4;
 constexpr int kMinRowsPerChunk = 1024;
+
+int ChunksOf(int batch) {
+  if (batch < 2 * kMinRowsPerThread) return 1;
+  return 2 * std::clamp(batch / (2 * kMinRowsPerChunk), 1, kChunksPerThread);
+}
 // A chunk runs through the network in blocks of rows whose activations, a layer, take about this
 // many floats (256 KB), so that each layer reads its input from L2.
 constexpr std::ptrdiff_t kBlockFloats = 64 * 1024;
@@ -446,10 +453,8 @@ void Mlp::ReserveChunks(int threads, int chunks, std::size_t rows_per_chunk,
 }
 
 void Mlp::PrepareWorkspace(int batch, MlpWorkspace* workspace) const {
-  const int threads = std::clamp(batch / kMinRowsPerThread, 1, workspace->num_threads_);
-  const int chunks = threads == 1 ? 1
-                                  : threads * std::clamp(batch / (threads * kMinRowsPerChunk), 1,
-                                                         kChunksPerThread);
+  const int chunks = ChunksOf(batch);
+  const int threads = std::min(chunks, workspace->num_threads_);
   ReserveChunks(threads, chunks, static_cast<std::size_t>((batch + chunks - 1) / chunks),
                 workspace);
   workspace->forward_network_ = this;
@@ -462,12 +467,19 @@ void Mlp::ReserveWorkspace(int max_batch, MlpWorkspace* workspace) const {
   RLSF_CHECK(workspace != nullptr);
   RLSF_CHECK(max_batch >= 0) << "max_batch " << max_batch;
   if (num_layers() < 1 || max_batch == 0) return;
-  // Every batch up to max_batch splits into at most kChunksPerThread chunks a thread, none longer
-  // than max(2 kMinRowsPerThread, max_batch / threads) rows (see PrepareWorkspace).
-  const int threads = std::clamp(max_batch / kMinRowsPerThread, 1, workspace->num_threads_);
-  const int chunks = threads == 1 ? 1 : threads * kChunksPerThread;
-  const std::size_t rows = std::min<std::size_t>(
-      max_batch, std::max<std::size_t>(2 * kMinRowsPerThread, (max_batch + threads - 1) / threads));
+  // Every batch up to max_batch splits into at most ChunksOf(max_batch) chunks (ChunksOf grows
+  // with the batch); the longest chunk is that of a batch at the top of one of ChunksOf's steps, or
+  // of max_batch itself.
+  const int chunks = ChunksOf(max_batch);
+  const int threads = std::min(chunks, workspace->num_threads_);
+  std::size_t rows = 0;
+  for (const int top : {2 * kMinRowsPerThread - 1, 4 * kMinRowsPerChunk - 1,
+                        6 * kMinRowsPerChunk - 1, 8 * kMinRowsPerChunk - 1, max_batch}) {
+    const int batch = std::min(top, max_batch);
+    if (batch < 1) continue;
+    rows =
+        std::max(rows, static_cast<std::size_t>((batch + ChunksOf(batch) - 1) / ChunksOf(batch)));
+  }
   ReserveChunks(threads, chunks, rows, workspace);
   for (int c = 0; c < chunks && chunks > 1; ++c) {
     workspace->buffers_[c]->parameter_gradient.Reserve(num_parameters());

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <numeric>
 #include <string>
 #include <vector>
@@ -213,6 +214,25 @@ TEST(RlsfTest, ExtraFeaturesReachTheClassifierAndItsFile) {
   std::filesystem::remove_all(run);
 }
 #endif  // RLSF_HAVE_MUJOCO
+
+// Results do not depend on the thread count: RLSF (rollout, classifier fit, relabel, update) on 1,
+// 2 and 3 threads writes the same metrics.csv, every column but wall_seconds, digit for digit.
+TEST(RlsfTest, OneTwoAndThreeThreadsGiveTheSameMetrics) {
+  std::vector<std::map<std::string, std::vector<std::string>>> metrics;
+  for (const int threads : {1, 2, 3}) {
+    const std::string run = FreshFolder("rlsf_threads_" + std::to_string(threads));
+    ASSERT_TRUE(
+        TrainInto(run, Configure(ConfigPath("pendulum_constrained_rlsf.yaml"),
+                                 {"run.iterations=3", "threads=" + std::to_string(threads)}))
+            .completed);
+    metrics.push_back(test_util::ReadMetrics(run + "/metrics.csv"));
+    metrics.back().erase("wall_seconds");
+    std::filesystem::remove_all(run);
+  }
+  ASSERT_FALSE(metrics[0].at("value_loss").empty());
+  EXPECT_EQ(metrics[1], metrics[0]);
+  EXPECT_EQ(metrics[2], metrics[0]);
+}
 
 // Cost transfer: the cost learnt by a run trains a fresh agent, frozen; loadable from the run
 // folder, its cost_model.bin or a checkpoint, with the same predictions.

@@ -352,6 +352,35 @@ TEST(MlpTest, AccumulateAddsAndOverwriteReplaces) {
   }
 }
 
+// The batch's partition into chunks depends on the batch alone: 1, 2, 3 and 4 threads give the
+// same bits (outputs, parameter and input gradients), for batches of one chunk up to eight.
+TEST(MlpTest, AnyThreadCountGivesTheSameBits) {
+  const Mlp network = RandomNetwork(28, {64, 64}, 2, Activation::kRelu, 4);
+  for (const int batch : {10, 64, 500, 3000, 9000}) {
+    const std::vector<float> input = RandomVector(static_cast<std::size_t>(batch) * 28, 5);
+    const std::vector<float> output_gradient = RandomVector(static_cast<std::size_t>(batch) * 2, 6);
+    std::vector<float> first;
+    for (const int threads : {1, 2, 3, 4}) {
+      SCOPED_TRACE("batch " + std::to_string(batch) + " threads " + std::to_string(threads));
+      MlpWorkspace workspace = MakeWorkspace(MlpKernel::kAuto, threads);
+      std::vector<float> output(static_cast<std::size_t>(batch) * 2);
+      network.Forward(input.data(), batch, &workspace, output.data());
+      std::vector<float> gradient(network.num_parameters());
+      std::vector<float> input_gradient(input.size());
+      network.Backward(input.data(), output_gradient.data(), batch, &workspace, gradient.data(),
+                       GradientMode::kOverwrite, input_gradient.data());
+      gradient.insert(gradient.end(), output.begin(), output.end());
+      gradient.insert(gradient.end(), input_gradient.begin(), input_gradient.end());
+      if (first.empty()) {
+        first = gradient;
+        continue;
+      }
+      ASSERT_EQ(gradient.size(), first.size());
+      ASSERT_EQ(std::memcmp(gradient.data(), first.data(), gradient.size() * sizeof(float)), 0);
+    }
+  }
+}
+
 TEST(MlpTest, SameThreadCountGivesBitIdenticalResults) {
   const Mlp network = RandomNetwork(28, {64, 64}, 1, Activation::kRelu, 4);
   const int batch = 9000;  // 8 chunks of rows on 2 threads
