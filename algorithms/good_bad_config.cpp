@@ -62,6 +62,7 @@ void GoodBadTrainConfig::DeclareFields(Fields& f) {
 }
 
 void GoodBadTrainConfig::Resolve(const envs::Spec& spec) {
+  ResolveThreads();
   if (constraint.cost_limit == -1.0) constraint.cost_limit = spec.default_cost_limit;
   const GoodBadMode m = mode();
   if (m != GoodBadMode::kSdm && !(good_bad.min_good > good_bad.max_bad)) {

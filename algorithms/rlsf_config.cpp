@@ -150,6 +150,7 @@ void RlsfTrainConfig::DeclareFields(Fields& f) {
 }
 
 void RlsfTrainConfig::Resolve(const envs::Spec& spec) {
+  ResolveThreads();
   if (constraint.cost_limit == -1.0) constraint.cost_limit = spec.default_cost_limit;
   agent.use_cost = true;
   agent.update.threads = threads;

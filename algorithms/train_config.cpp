@@ -1,5 +1,7 @@
 #include "algorithms/train_config.h"
 
+#include <charconv>
+
 #include "algorithms/trainers.h"
 
 #include <cmath>
@@ -7,6 +9,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/thread_pool.h"
 
 namespace rlsf::algorithms {
 namespace {
@@ -264,6 +267,21 @@ PpoTrainConfig::PpoTrainConfig(std::string algorithm_name, std::string preset_na
   agent.use_cost = with_cost();
 }
 
+void CommonTrainConfig::ResolveThreads() {
+  if (threads_setting == "auto") {
+    threads = ThreadPool::DefaultThreadCount();
+    return;
+  }
+  int count = 0;
+  const char* begin = threads_setting.data();
+  const char* end = begin + threads_setting.size();
+  const auto parsed = std::from_chars(begin, end, count);
+  if (parsed.ec != std::errc() || parsed.ptr != end || count < 1 || count > 1024) {
+    throw InputError("threads", threads_setting, "auto or an integer in [1, 1024]");
+  }
+  threads = count;
+}
+
 void CommonTrainConfig::DeclareCommonFields(Fields& f, const std::string& algorithm_doc,
                                             bool with_cost) {
   // Every trainer's name: the file may name one algorithm and --set another (the last wins, and
@@ -271,8 +289,10 @@ void CommonTrainConfig::DeclareCommonFields(Fields& f, const std::string& algori
   f.Add("algorithm", &algorithm, algorithm_doc).Choices(TrainerNames());
   f.Add("preset", &preset, "the defaults every other key starts from").Choices(PresetNames());
   f.Add("seed", &seed, "the run seed: every random stream derives from it");
-  f.Add("threads", &threads, "threads of env stepping and network passes (same count, same bits)")
-      .Range(1, 1024);
+  f.Add("threads", &threads_setting,
+        "threads of env stepping, the classifier and the networks: auto (the machine's cores) or "
+        "a count; every count gives the same results, to the bit")
+      .ResumeSafe();
   f.Section("env", &env, "the task and the rollout");
   f.Section(
       "constraint", &constraint,
@@ -291,6 +311,7 @@ void PpoTrainConfig::DeclareFields(Fields& f) {
 }
 
 void PpoTrainConfig::Resolve(const envs::Spec& spec) {
+  ResolveThreads();
   if (constraint.cost_limit == -1.0) constraint.cost_limit = spec.default_cost_limit;
   if (with_cost() && constraint.learner_cost_limit() < 0.0) {
     throw InputError("constraint.learner_limit_offset",

@@ -79,6 +79,9 @@ struct CommonTrainConfig {
   std::string algorithm;
   std::string preset;
   std::uint64_t seed = 1;
+  // The key `threads`: "auto" (the machine's cores) or a count; results are the same bits on any
+  // count. `threads` holds the count it resolves to (ResolveThreads).
+  std::string threads_setting = "auto";
   int threads = 1;
   EnvOptions env;
   ConstraintOptions constraint;
@@ -87,6 +90,9 @@ struct CommonTrainConfig {
 
   // The keys above; with_cost declares the learner's limit offset and the multiplier.
   void DeclareCommonFields(config::Fields& f, const std::string& algorithm_doc, bool with_cost);
+  // threads from threads_setting; InputError naming `threads` for anything but "auto" or a
+  // count in [1, 1024].
+  void ResolveThreads();
 };
 
 struct PpoTrainConfig : CommonTrainConfig {

@@ -4,7 +4,7 @@
 #   build/rlsf train --config configs/biased_pendulum_ppo.yaml --out runs/biased_pendulum_ppo
 algorithm: ppo
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: biased_pendulum
   num_envs: 8

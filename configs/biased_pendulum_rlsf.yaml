@@ -12,7 +12,7 @@
 #   build/rlsf train --config configs/biased_pendulum_rlsf.yaml --out runs/biased_pendulum_rlsf
 algorithm: rlsf
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: biased_pendulum
   num_envs: 8

@@ -3,7 +3,7 @@
 #   build/rlsf train --config configs/blocked_swimmer_ppo.yaml --out runs/blocked_swimmer_ppo
 algorithm: ppo
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: blocked_swimmer
   num_envs: 8

@@ -8,7 +8,7 @@
 #   build/rlsf train --config configs/blocked_swimmer_ppo_lag.yaml --out runs/blocked_swimmer_ppo_lag
 algorithm: ppo_lagrangian
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: blocked_swimmer
   num_envs: 8

@@ -11,7 +11,7 @@
 #   build/rlsf train --config configs/blocked_swimmer_rlsf.yaml --out runs/blocked_swimmer_rlsf
 algorithm: rlsf
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: blocked_swimmer
   num_envs: 8

@@ -3,7 +3,7 @@
 #   build/rlsf train --config configs/car_circle_ppo.yaml --out runs/car_circle_ppo
 algorithm: ppo
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: car_circle
   num_envs: 8

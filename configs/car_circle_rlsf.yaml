@@ -11,7 +11,7 @@
 #   build/rlsf train --config configs/car_circle_rlsf.yaml --out runs/car_circle_rlsf
 algorithm: rlsf
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: car_circle
   num_envs: 8

@@ -3,7 +3,7 @@
 #   build/rlsf train --config configs/car_goal_ppo.yaml --out runs/car_goal_ppo
 algorithm: ppo
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: car_goal
   num_envs: 8

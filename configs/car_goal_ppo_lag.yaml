@@ -6,7 +6,7 @@
 #   build/rlsf train --config configs/car_goal_ppo_lag.yaml --out runs/car_goal_ppo_lag
 algorithm: ppo_lagrangian
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: car_goal
   num_envs: 8

@@ -3,7 +3,7 @@
 #   build/rlsf train --config configs/car_push_ppo.yaml --out runs/car_push_ppo
 algorithm: ppo
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: car_push
   num_envs: 8

@@ -6,7 +6,7 @@
 #   build/rlsf train --config configs/car_push_ppo_lag.yaml --out runs/car_push_ppo_lag
 algorithm: ppo_lagrangian
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: car_push
   num_envs: 8

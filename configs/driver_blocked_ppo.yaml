@@ -3,7 +3,7 @@
 #   build/rlsf train --config configs/driver_blocked_ppo.yaml --out runs/driver_blocked_ppo
 algorithm: ppo
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: driver_blocked
   num_envs: 8

@@ -11,7 +11,7 @@
 #   build/rlsf train --config configs/driver_blocked_rlsf.yaml --out runs/driver_blocked_rlsf
 algorithm: rlsf
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: driver_blocked
   num_envs: 8

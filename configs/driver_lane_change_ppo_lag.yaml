@@ -7,7 +7,7 @@
 #   build/rlsf train --config configs/driver_lane_change_ppo_lag.yaml --out runs/driver_lane_change_ppo_lag
 algorithm: ppo_lagrangian
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: driver_lane_change
   num_envs: 8

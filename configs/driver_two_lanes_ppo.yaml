@@ -3,7 +3,7 @@
 #   build/rlsf train --config configs/driver_two_lanes_ppo.yaml --out runs/driver_two_lanes_ppo
 algorithm: ppo
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: driver_two_lanes
   num_envs: 8

@@ -4,7 +4,7 @@
 #   build/rlsf train --config configs/half_cheetah_velocity_ppo.yaml --out runs/half_cheetah_velocity_ppo
 algorithm: ppo
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: half_cheetah_velocity
   num_envs: 8

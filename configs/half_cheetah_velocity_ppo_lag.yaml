@@ -8,7 +8,7 @@
 #   build/rlsf train --config configs/half_cheetah_velocity_ppo_lag.yaml --out runs/half_cheetah_velocity_ppo_lag
 algorithm: ppo_lagrangian
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: half_cheetah_velocity
   num_envs: 8

@@ -11,7 +11,7 @@
 #   build/rlsf train --config configs/hopper_velocity_rlsf.yaml --out runs/hopper_velocity_rlsf
 algorithm: rlsf
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: hopper_velocity
   num_envs: 8

@@ -8,7 +8,7 @@
 #   build/rlsf train --config configs/pendulum_constrained_ppo.yaml --out runs/pc_ppo
 algorithm: ppo
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: pendulum_constrained
   num_envs: 8

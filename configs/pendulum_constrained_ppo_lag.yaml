@@ -10,7 +10,7 @@
 #   build/rlsf train --config configs/pendulum_constrained_ppo_lag.yaml --out runs/pc_ppo_lag
 algorithm: ppo_lagrangian
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: pendulum_constrained
   num_envs: 8

@@ -7,7 +7,7 @@
 #   build/rlsf train --config configs/pendulum_constrained_rlsf.yaml --out runs/pc_rlsf
 algorithm: rlsf
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: pendulum_constrained
   num_envs: 8

@@ -5,7 +5,7 @@
 #   build/rlsf train --config configs/pendulum_ppo.yaml --out runs/pendulum_ppo
 algorithm: ppo
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: pendulum
   num_envs: 4

@@ -4,7 +4,7 @@
 #   build/rlsf train --config configs/point_circle_ppo.yaml --out runs/point_circle_ppo
 algorithm: ppo
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: point_circle
   num_envs: 8

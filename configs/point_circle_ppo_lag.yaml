@@ -7,7 +7,7 @@
 #   build/rlsf train --config configs/point_circle_ppo_lag.yaml --out runs/point_circle_ppo_lag
 algorithm: ppo_lagrangian
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: point_circle
   num_envs: 8

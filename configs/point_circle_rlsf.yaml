@@ -9,7 +9,7 @@
 #   build/rlsf cost-map --run runs/point_circle_rlsf --out cost_map.png
 algorithm: rlsf
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: point_circle
   num_envs: 8

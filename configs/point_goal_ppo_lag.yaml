@@ -7,7 +7,7 @@
 #   build/rlsf train --config configs/point_goal_ppo_lag.yaml --out runs/point_goal_ppo_lag
 algorithm: ppo_lagrangian
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: point_goal
   num_envs: 8

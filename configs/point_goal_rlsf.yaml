@@ -10,7 +10,7 @@
 #   build/rlsf train --config configs/point_goal_rlsf.yaml --out runs/point_goal_rlsf
 algorithm: rlsf
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: point_goal
   num_envs: 8

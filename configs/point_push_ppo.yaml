@@ -3,7 +3,7 @@
 #   build/rlsf train --config configs/point_push_ppo.yaml --out runs/point_push_ppo
 algorithm: ppo
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: point_push
   num_envs: 8

@@ -11,7 +11,7 @@
 #   build/rlsf train --config configs/swimmer_velocity_rlsf.yaml --out runs/swimmer_velocity_rlsf
 algorithm: rlsf
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: swimmer_velocity
   num_envs: 8

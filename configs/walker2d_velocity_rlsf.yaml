@@ -11,7 +11,7 @@
 #   build/rlsf train --config configs/walker2d_velocity_rlsf.yaml --out runs/walker2d_velocity_rlsf
 algorithm: rlsf
 seed: 1
-threads: 1
+threads: auto  # the machine's cores (any count gives the same results)
 env:
   name: walker2d_velocity
   num_envs: 8

@@ -118,7 +118,7 @@ TEST(TrainConfigTest, ResolvedConfigSpellsOutEveryDefault) {
   const ConfiguredTrainer trainer = Configure(ConfigPath("pendulum_ppo.yaml"));
   const std::string yaml = trainer.ResolvedYaml();
   for (const char* key :
-       {"preset: default", "threads: 1", "cost_limit: 0.0", "checkpoint_every_iterations: 25",
+       {"preset: default", "threads: auto", "cost_limit: 0.0", "checkpoint_every_iterations: 25",
         "  init:", "weight_init: xavier-uniform", "reward_normalization: standardize",
         "solver: adam", "gradient_norm_clip:", "max_kl:"}) {
     EXPECT_NE(yaml.find(key), std::string::npos) << key << " in\n" << yaml;
@@ -126,6 +126,18 @@ TEST(TrainConfigTest, ResolvedConfigSpellsOutEveryDefault) {
   EXPECT_EQ(yaml.find("multiplier:"), std::string::npos) << "ppo has no multiplier section";
   const ConfiguredTrainer lagrangian = Configure(ConfigPath("pendulum_constrained_ppo_lag.yaml"));
   EXPECT_NE(lagrangian.ResolvedYaml().find("rule: gradient-ascent"), std::string::npos);
+  // threads: auto is the machine's cores; a count is honoured; anything else names the key.
+  EXPECT_EQ(Configure(ConfigPath("pendulum_ppo.yaml"), {"threads=3"})
+                .ResolvedYaml()
+                .find("threads: auto"),
+            std::string::npos);
+  try {
+    Configure(ConfigPath("pendulum_ppo.yaml"), {"threads=many"});
+    ADD_FAILURE() << "threads=many accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "threads");
+    EXPECT_NE(std::string(e.what()).find("auto or an integer in [1, 1024]"), std::string::npos);
+  }
   EXPECT_NE(lagrangian.ResolvedYaml().find("cost_limit: 5.0"), std::string::npos);
 }
 
