@@ -106,10 +106,20 @@ void CheckRunConfig(const SweepSpec& spec, const std::vector<Cell>& cells, const
   const algorithms::ConfiguredTrainer given =
       algorithms::ConfigureTrainer(RunSource(spec, cell, run.seed, &references));
   if (stored.ResolvedYaml() == given.ResolvedYaml()) return;
-  const std::vector<std::string> differing = algorithms::DifferingKeys(stored, given);
-  throw InputError(run_path + "/config.yaml",
-                   differing.empty() ? std::string("other values of keys a resumed run may change")
-                                     : "other values of " + JoinNames(differing),
+  std::vector<std::string> differing = algorithms::DifferingKeys(stored, given);
+  if (differing.empty()) {
+    // Only keys a resumed run may change differ. Those that leave the results alone (the thread
+    // count, checkpoints, progress) are accepted: the run goes on with its config.yaml. A
+    // different budget is not: the sweep's finished runs would not have the budget it names.
+    const config::Field* stored_iterations = stored.schema->Find("run.iterations");
+    const config::Field* given_iterations = given.schema->Find("run.iterations");
+    if (stored_iterations == nullptr || given_iterations == nullptr ||
+        stored_iterations->Format() == given_iterations->Format()) {
+      return;
+    }
+    differing.push_back("run.iterations");
+  }
+  throw InputError(run_path + "/config.yaml", "other values of " + JoinNames(differing),
                    "the configuration this sweep gives the run (did " + CellConfigPath(spec, cell) +
                        " change since the sweep started?); choose another --out");
 }

@@ -85,6 +85,35 @@ TEST(CheckRunConfig, ARunFolderFromAnotherConfigIsRefusedNamingTheKey) {
   fs::remove_all(out);
 }
 
+TEST(CheckRunConfig, ResultsNeutralKeysMayDifferButNotTheBudget) {
+  SweepSpec spec;
+  spec.config_path = kBase;
+  spec.overrides = {{"threads=1", "--set"}, {"run.iterations=4", "--set"}};
+  const std::vector<Cell> cells = Cells(spec);
+  const std::vector<RunSpec> runs = Runs(spec, cells);
+  const std::string out = Fresh("neutral");
+  const RunDirectory dir = RunDirectory::CreateNew(out + "/" + runs[0].name);
+  const algorithms::ConfiguredTrainer stored =
+      algorithms::ConfigureTrainer(RunSource(spec, cells[0], runs[0].seed));
+  dir.WriteConfig(stored.ResolvedYaml());
+  // Another thread count and other checkpoints: the run goes on with its own config.yaml.
+  SweepSpec neutral = spec;
+  neutral.overrides = {{"threads=auto", "--set"},
+                       {"run.iterations=4", "--set"},
+                       {"run.keep_checkpoints=7", "--set"}};
+  EXPECT_NO_THROW(CheckRunConfig(neutral, Cells(neutral), Cells(neutral)[0], runs[0], out));
+  // Another budget: refused, naming it.
+  SweepSpec longer = spec;
+  longer.overrides = {{"threads=1", "--set"}, {"run.iterations=8", "--set"}};
+  try {
+    CheckRunConfig(longer, Cells(longer), Cells(longer)[0], runs[0], out);
+    ADD_FAILURE() << "another budget accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("run.iterations"), std::string::npos) << e.what();
+  }
+  fs::remove_all(out);
+}
+
 TEST(SweepLock, ASecondHolderIsRefusedUntilTheFirstEnds) {
   const std::string out = Fresh("lock");
   fs::create_directories(out);
