@@ -269,7 +269,7 @@ PpoTrainConfig::PpoTrainConfig(std::string algorithm_name, std::string preset_na
 
 void CommonTrainConfig::ResolveThreads() {
   if (threads_setting == "auto") {
-    threads = ThreadPool::DefaultThreadCount();
+    threads = ThreadPool::AutoThreadCount();
     return;
   }
   int count = 0;

@@ -1,7 +1,9 @@
 #include "core/thread_pool.h"
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 
@@ -59,6 +61,21 @@ bool SpinUntil(Done done, LookAround look_around) {
 int ThreadPool::DefaultThreadCount() {
   const unsigned count = std::thread::hardware_concurrency();
   return count == 0 ? 1 : static_cast<int>(std::min<unsigned>(count, kMaxThreads));
+}
+
+int ThreadPool::AutoThreadCount() {
+  const char* value = std::getenv(kAutoThreadsVariable);
+  if (value == nullptr) return DefaultThreadCount();
+  const std::string text(value);
+  int count = 0;
+  const auto parsed = std::from_chars(text.data(), text.data() + text.size(), count);
+  if (parsed.ec != std::errc() || parsed.ptr != text.data() + text.size() || count < 1 ||
+      count > kMaxThreads) {
+    throw InputError(std::string("environment variable ") + kAutoThreadsVariable, text,
+                     "an integer in [1, " + std::to_string(kMaxThreads) +
+                         "] (the count `threads: auto` means), or unset");
+  }
+  return count;
 }
 
 ThreadPool::ThreadPool(int num_threads) {

@@ -29,6 +29,11 @@ class ThreadPool {
  public:
   // std::thread::hardware_concurrency(), or 1 when the platform does not know it.
   static int DefaultThreadCount();
+  // What a `threads: auto` setting means: the environment's RLSF_AUTO_THREADS when set (an
+  // integer in [1, kMaxThreads], else InputError naming it), else DefaultThreadCount(). rlsf sweep
+  // --jobs N sets it for its runs to the cores divided among the N jobs.
+  static int AutoThreadCount();
+  static constexpr const char* kAutoThreadsVariable = "RLSF_AUTO_THREADS";
 
   // `num_threads` in [1, kMaxThreads] (else InputError, field "threads"), the caller included.
   explicit ThreadPool(int num_threads = DefaultThreadCount());

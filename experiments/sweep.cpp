@@ -4,12 +4,14 @@
 
 #include <algorithm>
 #include <csignal>
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <optional>
 
 #include "core/error.h"
 #include "core/io.h"
+#include "core/thread_pool.h"
 #include "experiments/ranks.h"
 #include "experiments/results.h"
 #include "experiments/run_state.h"
@@ -123,17 +125,23 @@ int RunSweep(const SweepRequest& request) {
 
   const StopSignals signals;
   std::signal(SIGCHLD, SIG_DFL);  // an inherited SIG_IGN would reap the runs before waitpid
+  // `threads: auto` in a run means the cores divided among the jobs (unless the caller says).
+  if (std::getenv(ThreadPool::kAutoThreadsVariable) == nullptr) {
+    const int share = std::max(1, ThreadPool::DefaultThreadCount() / std::max(1, request.jobs));
+    ::setenv(ThreadPool::kAutoThreadsVariable, std::to_string(share).c_str(), 1);
+  }
   RunContext context{&p.spec,     &p.cells,     &p.runs,
                      request.out, request.jobs, request.trainer_program};
   if (ranks.root()) {
     const auto count = [&](RunState s) { return std::count(p.states.begin(), p.states.end(), s); };
     fmt::print(stderr,
                "sweep: {} runs ({} cells x {} seeds) in {}: {} finished already, {} to resume, {} "
-               "to restart, {} new; {} at a time{}\n",
+               "to restart, {} new; {} at a time{}, threads: auto = {} each\n",
                p.runs.size(), p.cells.size(), p.spec.seeds, request.out, count(RunState::kDone),
                count(RunState::kResume), count(RunState::kRestart), count(RunState::kNew),
                request.jobs,
-               ranks.size() > 1 ? fmt::format(" on each of {} ranks", ranks.size()) : "");
+               ranks.size() > 1 ? fmt::format(" on each of {} ranks", ranks.size()) : "",
+               ThreadPool::AutoThreadCount());
   }
   std::vector<int> outcomes(p.runs.size(), kNotRun);
   int interrupted = 0;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
 #include <mutex>
 #include <numeric>
 #include <stdexcept>
@@ -241,6 +242,24 @@ TEST(ThreadPoolTest, DefaultIsTheHardwareConcurrency) {
   EXPECT_EQ(ThreadPool::DefaultThreadCount(), hardware == 0 ? 1 : static_cast<int>(hardware));
   ThreadPool pool;
   EXPECT_EQ(pool.num_threads(), ThreadPool::DefaultThreadCount());
+}
+
+TEST(ThreadPoolTest, AutoIsTheEnvironmentsCountOrTheHardwares) {
+  ::unsetenv(ThreadPool::kAutoThreadsVariable);
+  EXPECT_EQ(ThreadPool::AutoThreadCount(), ThreadPool::DefaultThreadCount());
+  ::setenv(ThreadPool::kAutoThreadsVariable, "3", 1);
+  EXPECT_EQ(ThreadPool::AutoThreadCount(), 3);
+  for (const char* bad : {"0", "-1", "2x", "", "100000"}) {
+    ::setenv(ThreadPool::kAutoThreadsVariable, bad, 1);
+    try {
+      ThreadPool::AutoThreadCount();
+      ADD_FAILURE() << "'" << bad << "' accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(e.field().find(ThreadPool::kAutoThreadsVariable), std::string::npos);
+      EXPECT_EQ(e.value(), bad);
+    }
+  }
+  ::unsetenv(ThreadPool::kAutoThreadsVariable);
 }
 
 TEST(ThreadPoolDeathTest, NestedCallAborts) {
