@@ -116,7 +116,7 @@ void RlsfLoop::AskForFeedback(std::int64_t first_trajectory_id) {
                          "the queries to");
       }
       std::filesystem::create_directories(run_path_ + "/feedback");
-      const std::string path = run_path_ + "/feedback/record_.iteration" +
+      const std::string path = run_path_ + "/feedback/iteration_" +
                                std::to_string(record_.iteration + 1) + "_queries.csv";
       file->set_paths(path, path);
     }

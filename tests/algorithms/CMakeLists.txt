@@ -23,6 +23,14 @@ if(TARGET rlsf)
   set_tests_properties(algorithms_train_cli PROPERTIES TIMEOUT 300)
 endif()
 
+# A person's labels through the files of feedback.evaluator=file, in a run.
+if(TARGET rlsf)
+  add_test(NAME algorithms_file_feedback_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/file_feedback_cli_test.sh $<TARGET_FILE:rlsf>
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(algorithms_file_feedback_cli PROPERTIES TIMEOUT 120)
+endif()
+
 # RLSF through the command line on point_circle (MuJoCo): metrics, queries.csv, eval, cost-map.
 if(TARGET rlsf AND RLSF_WITH_MUJOCO)
   add_test(NAME algorithms_rlsf_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/rlsf_cli_test.sh
