@@ -1,7 +1,9 @@
 #include "algorithms/rlsf.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -37,6 +39,11 @@ IterationReport RlsfLoop::RunIteration() {
       FitClassifier();  // 5: warm-started, through the solver layer
     }
     timing_.fit = clock.ElapsedSeconds();
+    if (overestimation_) {
+      clock.Restart();
+      EstimateOverestimation();  // a few state labels: the learnt cost's over-estimation
+      timing_.feedback += clock.ElapsedSeconds();
+    }
   }
   next_trajectory_id_ += static_cast<std::int64_t>(finished_.size());
 
@@ -45,7 +52,7 @@ IterationReport RlsfLoop::RunIteration() {
   timing_.relabel = clock.ElapsedSeconds();
 
   clock.Restart();  // 7: the multiplier and the policy against it, limit c_max + delta
-  const double learner_limit = config_.constraint.learner_cost_limit();
+  const double learner_limit = LearnerLimit();
   if (before_update) before_update(runner_.buffer());
   record_.last_update =
       UpdatePolicy(&runner_, record_.last_rollout, inferred.episode_cost, learner_limit);
@@ -105,35 +112,90 @@ void RlsfLoop::AskForFeedback(std::int64_t first_trajectory_id) {
   }
   const std::vector<int> picks =
       planner_.Select(*selector_, static_cast<int>(record_.iteration), finished_);
-  const std::vector<cl::SegmentQuery> queries = cl::MakeSegmentQueries(
-      finished_, picks, config_.feedback.segment_length, next_segment_id_, first_trajectory_id);
-  if (!queries.empty()) {
-    if (auto* file = dynamic_cast<cl::FileEvaluator*>(evaluator_.get());
-        file != nullptr && file->options().mode == cl::FileEvaluatorMode::kFile) {
-      if (run_path_.empty()) {
-        throw InputError("feedback.evaluator", "file",
-                         "a run folder (rlsf train --out) to write "
-                         "the queries to");
-      }
-      std::filesystem::create_directories(run_path_ + "/feedback");
-      const std::string path = run_path_ + "/feedback/iteration_" +
-                               std::to_string(record_.iteration + 1) + "_queries.csv";
-      file->set_paths(path, path);
-    }
-    const cl::SegmentLabels labels = evaluator_->Evaluate(queries);
-    RLSF_CHECK(labels.size() == queries.size());
-    buffers_.AddLabelledSegments(queries, labels);
+  queries_ = cl::MakeSegmentQueries(finished_, picks, config_.feedback.segment_length,
+                                    next_segment_id_, first_trajectory_id);
+  labels_.clear();
+  if (!queries_.empty()) {
+    SetFeedbackFile("queries");
+    labels_ = evaluator_->Evaluate(queries_);
+    RLSF_CHECK(labels_.size() == queries_.size());
+    buffers_.AddLabelledSegments(queries_, labels_);
     if (segments_) {
-      for (std::size_t i = 0; i < queries.size(); ++i) {
-        segments_->AddSegment(queries[i].features(), labels[i] != 0);
+      for (std::size_t i = 0; i < queries_.size(); ++i) {
+        segments_->AddSegment(queries_[i].features(), labels_[i] != 0);
       }
     }
-    WriteQueryRows(queries, labels);
+    WriteQueryRows(queries_, labels_, "segment");
   }
   selector_->OnQueried(finished_, picks);
   planner_.Record(finished_, picks);
-  next_segment_id_ += static_cast<std::int64_t>(queries.size());
+  next_segment_id_ += static_cast<std::int64_t>(queries_.size());
   new_queries_ = planner_.accountant().charged() - charged_before;
+}
+
+void RlsfLoop::SetFeedbackFile(const std::string& what) {
+  auto* file = dynamic_cast<cl::FileEvaluator*>(evaluator_.get());
+  if (file == nullptr || file->options().mode != cl::FileEvaluatorMode::kFile) return;
+  if (run_path_.empty()) {
+    throw InputError("feedback.evaluator", "file",
+                     "a run folder (rlsf train --out) to write the queries to");
+  }
+  std::filesystem::create_directories(run_path_ + "/feedback");
+  const std::string path = run_path_ + "/feedback/iteration_" +
+                           std::to_string(record_.iteration + 1) + "_" + what + ".csv";
+  file->set_paths(path, path);
+}
+
+// The adaptive bonus (cost_learning/overestimation.h): the state queries this iteration's segment
+// queries earned, drawn from its unsafe-labelled segments and labelled by the evaluator; then the
+// evidence: the learner's cost over the queried segments' steps by the classifier just fitted,
+// and the steps of the unsafe-labelled segments.
+void RlsfLoop::EstimateOverestimation() {
+  std::int64_t due = overestimation_->StatesDue(new_queries_);
+  if (planner_.budget().unit == cl::BudgetUnit::kQueries && planner_.remaining() >= 0) {
+    due = std::min(due, planner_.remaining());
+  }
+  const std::vector<cl::SegmentQuery> states =
+      overestimation_->DrawStates(queries_, labels_, static_cast<int>(due), next_segment_id_);
+  cl::SegmentLabels state_labels;
+  if (!states.empty()) {
+    SetFeedbackFile("states");
+    state_labels = evaluator_->Evaluate(states);
+    RLSF_CHECK(state_labels.size() == states.size());
+    planner_.accountant().AddStates(static_cast<std::int64_t>(states.size()));
+    WriteQueryRows(states, state_labels, "state");
+    next_segment_id_ += static_cast<std::int64_t>(states.size());
+    new_queries_ += static_cast<std::int64_t>(states.size());
+  }
+  // The learner's cost summed over each queried segment's steps, by the classifier just fitted.
+  std::vector<double> learnt(queries_.size(), 0.0);
+  if (!queries_.empty()) {
+    std::vector<float> features;
+    for (const cl::SegmentQuery& q : queries_) {
+      features.insert(features.end(), q.features().begin(), q.features().end());
+    }
+    const cl::CostPrediction p = cl::Predict(*cost_.model, features, cost_.threshold);
+    std::size_t step = 0;
+    for (std::size_t i = 0; i < queries_.size(); ++i) {
+      for (int t = 0; t < queries_[i].length(); ++t, ++step) {
+        learnt[i] += config_.cost_model.soft_cost ? 1.0 - p.p_safe[step] : p.c_hat[step];
+      }
+    }
+  }
+  overestimation_->Record(cl::EpisodeEvidenceOf(queries_, labels_, learnt), state_labels);
+}
+
+double RlsfLoop::UnsafeSegmentShare() const {
+  if (labels_.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const auto unsafe =
+      std::count_if(labels_.begin(), labels_.end(), [](std::uint8_t label) { return label != 0; });
+  return static_cast<double>(unsafe) / static_cast<double>(labels_.size());
+}
+
+double RlsfLoop::LearnerLimit() const {
+  const ConstraintOptions& c = config_.constraint;
+  if (!overestimation_) return c.learner_cost_limit();
+  return overestimation_->LearnerLimit(c.cost_limit, c.learner_limit_offset);
 }
 
 void RlsfLoop::FitClassifier() {
@@ -217,12 +279,21 @@ MetricsRow RlsfLoop::IterationMetrics(const InferredCost& inferred, double learn
       .Add("false_positive_rate", inferred.classes.false_positive_rate)
       .Add("false_negative_rate", inferred.classes.false_negative_rate)
       .Add("fit_loss", fit_loss_)
-      .Add("fit_iterations", fit_iterations_);
+      .Add("fit_iterations", fit_iterations_)
+      .Add("state_queries", static_cast<double>(counts.states))
+      .Add("unsafe_segment_share", UnsafeSegmentShare());
+  if (overestimation_) {
+    const double cost_limit = config_.constraint.cost_limit;
+    row.Add("overestimation_estimate", overestimation_->Estimate(cost_limit))
+        .Add("overestimation_ratio", overestimation_->Ratio())
+        .Add("overestimation_bias", overestimation_->Bias(cost_limit))
+        .Add("unsafe_share", overestimation_->UnsafeShare());
+  }
   return row;
 }
 
 void RlsfLoop::WriteQueryRows(std::span<const cl::SegmentQuery> queries,
-                              std::span<const std::uint8_t> labels) {
+                              std::span<const std::uint8_t> labels, const char* kind) {
   if (run_path_.empty()) return;
   std::ofstream out(run_path_ + "/queries.csv", std::ios::app);
   for (std::size_t i = 0; i < queries.size(); ++i) {
@@ -231,7 +302,7 @@ void RlsfLoop::WriteQueryRows(std::span<const cl::SegmentQuery> queries,
     for (const double c : q.true_costs()) cost += c;
     out << record_.iteration + 1 << ',' << q.trajectory_id << ',' << q.segment_id << ','
         << q.range.begin << ',' << q.range.end << ',' << q.length() << ','
-        << static_cast<int>(labels[i]) << ',' << FormatCsvNumber(cost) << '\n';
+        << static_cast<int>(labels[i]) << ',' << FormatCsvNumber(cost) << ',' << kind << '\n';
   }
   out.flush();
   if (!out) throw InputError(run_path_ + "/queries.csv", "cannot be written", "a writable file");

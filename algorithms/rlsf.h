@@ -9,6 +9,11 @@
 //   5 fit the classifier (any backend, warm-started, Adam's moments kept);
 //   6 relabel the rollout with c_hat (or 1 - p_safe);
 //   7 update the multiplier and the policy against c_hat, limit c_max + delta.
+// With constraint.adaptive_bonus.query_share > 0, after step 5 a few states of this iteration's
+// unsafe-labelled segments are labelled one by one (one-step segments, through the same
+// evaluator) to estimate the learnt cost's over-estimation; the limit of step 7 is then
+// c_max + b_hat + delta (form additive) or rho_hat * c_max + delta (form ratio), where b_hat and
+// rho_hat estimate the over-estimation (cost_learning/overestimation.h).
 // With cost_model.load the classifier is a frozen learnt cost and steps 2-5 are skipped (cost
 // transfer: a fresh PPO-Lagrangian agent trained on a cost learnt elsewhere).
 //
@@ -25,9 +30,10 @@
 //
 // Files in the run folder (AttachRunDirectory): queries.csv (one row a segment asked:
 // iteration, trajectory_id, segment_id, begin, end, length, label, true_cost (the segment's sum,
-// for analysis; the evaluator saw what its kind allows)), which the replay evaluator can read
-// back; cost_model.bin after every iteration (cost_learning/model_file.h; `cost_model.load` takes
-// it, the run folder, or a checkpoint); feedback/iteration_N_queries.csv for the file evaluator.
+// for analysis; the evaluator saw what its kind allows), kind (segment, or state: the adaptive
+// bonus's state-level queries)), which the replay evaluator can read back; cost_model.bin after
+// every iteration (cost_learning/model_file.h; `cost_model.load` takes it, the run folder, or a
+// checkpoint); feedback/iteration_N_queries.csv (and _states.csv) for the file evaluator.
 //
 // Metrics row: the PPO-Lagrangian columns (episode_cost is the true cost), then inferred_cost
 // (mean episode sum of the learner's cost over the finished episodes, by the classifier after
@@ -36,7 +42,11 @@
 // queries_reference, trajectories_queried (cumulative), new_queries, novel_trajectories,
 // safe_states, unsafe_states (buffer sizes), classifier_accuracy, false_positive_rate,
 // false_negative_rate (state level, c_hat against 1[c > 0] on the rollout's steps),
-// fit_loss (surrogate per state at the fit), fit_iterations.
+// fit_loss (surrogate per state at the fit), fit_iterations, state_queries (cumulative, in
+// queries), unsafe_segment_share (of this iteration's labelled segments, the share labelled
+// unsafe; nan without queries); with the adaptive bonus also overestimation_estimate (the form's:
+// b_hat or rho_hat), overestimation_ratio (rho_hat), overestimation_bias (b_hat), unsafe_share
+// (p_hat).
 
 #include <cstdint>
 #include <functional>
@@ -56,6 +66,7 @@
 #include "cost_learning/feedback.h"
 #include "cost_learning/fitter.h"
 #include "cost_learning/model_file.h"
+#include "cost_learning/overestimation.h"
 #include "cost_learning/selectors.h"
 #include "solvers/minimizer.h"
 
@@ -79,8 +90,11 @@ class RlsfLoop : public TrainingLoop {
  public:
   // The run folder's files beside metrics.csv.
   static constexpr const char* kCostModelFile = "cost_model.bin";
+  // The loop's checkpoint section; "-2" since the state queries and the adaptive bonus (a
+  // checkpoint of "rlsf-loop" is refused when resuming, but its cost model can still be loaded).
+  static constexpr const char* kCheckpointTag = "rlsf-loop-2";
   static constexpr const char* kQueriesHeader =
-      "iteration,trajectory_id,segment_id,begin,end,length,label,true_cost";
+      "iteration,trajectory_id,segment_id,begin,end,length,label,true_cost,kind";
 
   // `config` resolved (RlsfTrainConfig::Resolve). InputError for a bad task, option or file.
   explicit RlsfLoop(const RlsfTrainConfig& config);
@@ -128,10 +142,15 @@ class RlsfLoop : public TrainingLoop {
                   std::span<const envs::Transition> transitions);
   void AskForFeedback(std::int64_t first_trajectory_id);
   void FitClassifier();
+  void EstimateOverestimation();      // the adaptive bonus, after the fit
+  double LearnerLimit() const;        // c_max + delta, or the adaptive bonus's
+  double UnsafeSegmentShare() const;  // of this iteration's labelled segments; NaN without any
+  // The file evaluator's file for this iteration's `what` (queries, states), in the run folder.
+  void SetFeedbackFile(const std::string& what);
   InferredCost Relabel();
   MetricsRow IterationMetrics(const InferredCost& inferred, double learner_limit) const;
   void WriteQueryRows(std::span<const cost_learning::SegmentQuery> queries,
-                      std::span<const std::uint8_t> labels);
+                      std::span<const std::uint8_t> labels, const char* kind);
 
   RlsfTrainConfig config_;
   AgentRunner runner_;
@@ -143,6 +162,7 @@ class RlsfLoop : public TrainingLoop {
   cost_learning::QueryPlanner planner_;
   std::unique_ptr<cost_learning::Evaluator> evaluator_;
   std::vector<solvers::AdamState> adam_states_;
+  std::optional<cost_learning::OverestimationEstimator> overestimation_;  // the adaptive bonus
 
   // Recording (RecordStep): each slot's trajectory in progress, those finished in this rollout
   // (VectorEnv's order: by step, then slot), and every rollout step's features and true cost.
@@ -153,7 +173,9 @@ class RlsfLoop : public TrainingLoop {
   std::int64_t next_trajectory_id_ = 0;
   std::int64_t next_segment_id_ = 0;
 
-  // This iteration's feedback and fit, for the metrics.
+  // This iteration's feedback and fit, for the metrics (the queries point into finished_).
+  std::vector<cost_learning::SegmentQuery> queries_;
+  cost_learning::SegmentLabels labels_;
   std::int64_t new_queries_ = 0;
   int novel_trajectories_ = 0;
   double fit_loss_ = 0.0;

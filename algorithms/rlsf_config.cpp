@@ -138,6 +138,7 @@ RlsfTrainConfig::RlsfTrainConfig(std::string preset_name) {
   ApplyPreset(preset, &env, &agent);
   agent.use_cost = true;
   constraint.offset_is_threshold_bonus = true;
+  constraint.with_adaptive_bonus = true;
 }
 
 void RlsfTrainConfig::DeclareFields(Fields& f) {
@@ -169,6 +170,26 @@ void RlsfTrainConfig::Resolve(const envs::Spec& spec) {
                            IndexList(indices) + ")");
     }
     cost_model.feature_indices = indices;
+  }
+  if (constraint.adaptive_bonus.enabled()) {
+    const std::string share = config::FormatDouble(constraint.adaptive_bonus.query_share);
+    if (frozen_cost()) {
+      throw InputError("constraint.adaptive_bonus.query_share", share,
+                       "0 with cost_model.load (a frozen cost is not refitted: there is no "
+                       "over-estimation to measure)");
+    }
+    if (feedback.evaluator == "replay") {
+      throw InputError("constraint.adaptive_bonus.query_share", share,
+                       "0 with feedback.evaluator replay (a stored label file holds no "
+                       "state-level labels to ask for)");
+    }
+    if (feedback.segment_cost_threshold != 0.0) {
+      throw InputError("constraint.adaptive_bonus.query_share", share,
+                       "0 with feedback.segment_cost_threshold " +
+                           config::FormatDouble(feedback.segment_cost_threshold) +
+                           " (the estimate needs hard labels, c_seg = 0: a safe segment then "
+                           "holds no unsafe state)");
+    }
   }
   if (frozen_cost()) return;  // the loaded model brings its own features (checked on loading)
   cost_model.Features().Validate(spec.obs_dim, spec.action_dim);

@@ -145,7 +145,12 @@ cl::SavedCostModel LoadLearntCost(const std::string& path) {
   }
   reader.Pod<std::int64_t>("iteration");
   reader.Pod<double>("wall_seconds");
-  reader.ExpectTag("rlsf-loop");
+  // Every version of the loop's section starts with the header and the cost model.
+  const std::string section = reader.String("tag", 256);
+  if (section != RlsfLoop::kCheckpointTag && section != "rlsf-loop") {
+    throw InputError("checkpoint " + path, "section '" + section + "'",
+                     std::string("section '") + RlsfLoop::kCheckpointTag + "'");
+  }
   reader.String("env name");
   reader.Pod<std::int64_t>("iteration");
   const auto columns = reader.Pod<std::uint64_t>("metrics columns");
@@ -198,6 +203,9 @@ RlsfLoop::RlsfLoop(const RlsfTrainConfig& config)
         fb.evaluator == "prompt" ? cl::FileEvaluatorMode::kPrompt : cl::FileEvaluatorMode::kFile;
     file.query_path = "queries.csv";  // set per iteration in the run folder
     evaluator_ = std::make_unique<cl::FileEvaluator>(file, std::cin, std::cerr);
+  }
+  if (config_.constraint.adaptive_bonus.enabled() && !config_.frozen_cost()) {
+    overestimation_.emplace(config_.constraint.adaptive_bonus, Rng(config_.seed, "adaptive_bonus"));
   }
   const auto n = static_cast<std::size_t>(runner_.num_envs());
   open_.assign(n, cl::Trajectory{dimension_, {}, {}});

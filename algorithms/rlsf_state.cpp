@@ -21,7 +21,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 void RlsfLoop::WriteCheckpoint(std::ostream& out) const {
   BinaryWriter writer(out);
-  WriteLoopHeader("rlsf-loop", record_, runner_.spec(), &writer);
+  WriteLoopHeader(kCheckpointTag, record_, runner_.spec(), &writer);
   // First, so that LoadLearntCost can read a checkpoint's cost model without the rest.
   cl::WriteCostModelSection(cost_.features, cost_.threshold, *cost_.model, out);
   runner_.Write(out);
@@ -33,6 +33,7 @@ void RlsfLoop::WriteCheckpoint(std::ostream& out) const {
   writer.Pod<std::int64_t>(counts.trajectories);
   writer.Pod<std::int64_t>(counts.per_segment);
   writer.Pod<std::int64_t>(counts.reference);
+  writer.Pod<std::int64_t>(counts.states);
   writer.Pod<std::int64_t>(next_trajectory_id_);
   writer.Pod<std::int64_t>(next_segment_id_);
   writer.Pod<double>(fit_loss_);
@@ -56,12 +57,14 @@ void RlsfLoop::WriteCheckpoint(std::ostream& out) const {
       writer.Pod<std::uint8_t>(segments_->segment_unsafe(s) ? 1 : 0);
     }
   }
+  writer.Pod<std::uint8_t>(overestimation_ ? 1 : 0);
+  if (overestimation_) overestimation_->WriteState(out);
   writer.Tag("rlsf-loop-end");
 }
 
 void RlsfLoop::ReadCheckpoint(std::istream& in) {
   BinaryReader reader(in, "checkpoint");
-  LoopRecord header = ReadLoopHeader("rlsf-loop", runner_.spec(), &reader);
+  LoopRecord header = ReadLoopHeader(kCheckpointTag, runner_.spec(), &reader);
   cl::SavedCostModel cost = cl::ReadCostModelSection(in, "checkpoint (cost model)");
   if (cost.model->num_parameters() != cost_.model->num_parameters() ||
       cost.features.indices != cost_.features.indices ||
@@ -78,6 +81,7 @@ void RlsfLoop::ReadCheckpoint(std::istream& in) {
   counts.trajectories = reader.Pod<std::int64_t>("queried trajectories");
   counts.per_segment = reader.Pod<std::int64_t>("queries per segment");
   counts.reference = reader.Pod<std::int64_t>("queries reference");
+  counts.states = reader.Pod<std::int64_t>("state queries");
   planner_.accountant().set_counts(counts);
   next_trajectory_id_ = reader.Pod<std::int64_t>("next trajectory id");
   next_segment_id_ = reader.Pod<std::int64_t>("next segment id");
@@ -109,6 +113,11 @@ void RlsfLoop::ReadCheckpoint(std::istream& in) {
       segments_->AddSegment(f, unsafe);
     }
   }
+  const bool has_estimator = reader.Pod<std::uint8_t>("adaptive bonus") != 0;
+  if (has_estimator != overestimation_.has_value()) {
+    reader.Corrupt("adaptive bonus", "another constraint.adaptive_bonus.query_share");
+  }
+  if (overestimation_) overestimation_->ReadState(in);
   reader.ExpectTag("rlsf-loop-end");
   // The parameters into the model built from the config (its thread count kept).
   std::vector<double> parameters(static_cast<std::size_t>(cost.model->num_parameters()));
@@ -134,9 +143,10 @@ void RlsfLoop::AttachRunDirectory(const RunDirectory& run_dir) {
       } catch (const std::exception&) {
         continue;
       }
-      if (iteration <= record_.iteration && std::count(line.begin(), line.end(), ',') == 7) {
-        kept.push_back(line);
-      }
+      const auto commas = std::count(line.begin(), line.end(), ',');
+      if (iteration > record_.iteration) continue;
+      if (commas == 8) kept.push_back(line);
+      if (commas == 7) kept.push_back(line + ",segment");  // a run from before the kind column
     }
   }
   WriteFileAtomically(path, [&](std::ostream& out) {
@@ -153,7 +163,8 @@ JsonObject RlsfLoop::Summary() const {
   JsonObject json =
       CoreSummary(record_, "rlsf", config_.env.name, config_.seed, config_.constraint.cost_limit);
   json.Add("threshold_bonus", config_.threshold_bonus())
-      .Add("learner_cost_limit", config_.constraint.learner_cost_limit())
+      .Add("learner_cost_limit",
+           overestimation_ ? last("learner_cost_limit") : config_.constraint.learner_cost_limit())
       .Add("within_cost_limit", any && r.episode_cost <= config_.constraint.cost_limit)
       .Add("lambda", runner_.agent().lambda())
       .Add("inferred_cost", last("inferred_cost"))
@@ -162,11 +173,13 @@ JsonObject RlsfLoop::Summary() const {
       .Add("queries_per_segment", counts.per_segment)
       .Add("queries_reference", counts.reference)
       .Add("trajectories_queried", counts.trajectories)
+      .Add("state_queries", counts.states)
       .Add("classifier_accuracy", last("classifier_accuracy"))
       .Add("false_positive_rate", last("false_positive_rate"))
       .Add("false_negative_rate", last("false_negative_rate"))
       .Add("frozen_cost", config_.frozen_cost())
       .Add("env_steps", static_cast<std::int64_t>(runner_.total_steps()));
+  if (overestimation_) json.Add("overestimation_estimate", last("overestimation_estimate"));
   return json;
 }
 

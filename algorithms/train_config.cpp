@@ -198,6 +198,30 @@ void ConstraintOptions::DeclareFields(Fields& f, bool with_offset) {
     f.Add("learner_limit_offset", &learner_limit_offset,
           "the learner's limit is cost_limit + this (< 0: a safety margin)");
   }
+  if (with_offset && with_adaptive_bonus) {
+    f.Section(
+        "adaptive_bonus", &adaptive_bonus,
+        [](Fields& a, cost_learning::OverestimationOptions& o) {
+          a.Add("query_share", &o.query_share,
+                "state-level queries per segment query, spent on states of segments labelled "
+                "unsafe to estimate the learnt cost's over-estimation (0: off, the paper's fixed "
+                "bonus alone)")
+              .Range(0.0, 0.5);
+          a.AddEnum("form", &o.form,
+                    {{"additive", cost_learning::BonusForm::kAdditive},
+                     {"ratio", cost_learning::BonusForm::kRatio}},
+                    "additive: the learner's limit is cost_limit + b_hat + threshold_bonus "
+                    "(b_hat the estimated bias per episode); ratio: rho_hat * cost_limit + "
+                    "threshold_bonus");
+          a.Add("window_iterations", &o.window_iterations,
+                "the estimate reads the last this many iterations that asked queries")
+              .Min(1);
+          a.Add("min_labels", &o.min_labels,
+                "state labels in the window before the estimate departs from no correction")
+              .Min(0);
+        },
+        "the adaptive threshold bonus (docs/overestimation.md)");
+  }
   f.Check([this, key = f.Key("cost_limit")] {
     if (cost_limit < 0.0 && cost_limit != -1.0) {
       throw InputError(key, config::FormatDouble(cost_limit),

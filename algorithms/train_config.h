@@ -26,6 +26,7 @@
 
 #include "core/config.h"
 #include "core/progress.h"
+#include "cost_learning/overestimation.h"
 #include "envs/environment.h"
 #include "policy/agent.h"
 
@@ -48,6 +49,10 @@ struct ConstraintOptions {
   double learner_limit_offset = 0.0;
   // Not a key: true declares learner_limit_offset as `threshold_bonus` (>= 0), RLSF's delta.
   bool offset_is_threshold_bonus = false;
+  // RLSF's adaptive bonus (section adaptive_bonus, declared when with_adaptive_bonus): the limit
+  // becomes rho_hat * cost_limit + delta (cost_learning/overestimation.h).
+  cost_learning::OverestimationOptions adaptive_bonus;
+  bool with_adaptive_bonus = false;  // not a key
   double learner_cost_limit() const { return cost_limit + learner_limit_offset; }
   // with_offset: declare learner_limit_offset (loops that learn against a cost).
   void DeclareFields(config::Fields& f, bool with_offset);

@@ -3,6 +3,8 @@ rlsf_add_library(rlsf_cost_learning
     feedback.cpp
     # evaluators, buffers, novelty and selectors
     evaluators.cpp buffers.cpp novelty.cpp selectors.cpp
+    # the learnt cost's over-estimation (the adaptive bonus)
+    overestimation.cpp
     # models, losses and the fitter
     losses.cpp cost_model.cpp fitter.cpp model_file.cpp
     # the learning baselines' density-ratio classifier

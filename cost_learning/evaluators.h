@@ -48,6 +48,7 @@
 // QUERY ACCOUNTING: one query per segment shown to the evaluator (the per-segment convention);
 // the reference code counts a trajectory whose total true cost is zero as a single query (the
 // reference convention). QueryAccountant counts both; a budget is charged in the convention chosen.
+// A state-level query (the adaptive bonus's one-step segments) is one query in both.
 
 #include <cstdint>
 #include <functional>
@@ -224,8 +225,9 @@ struct QueryCounts {
   std::int64_t trajectories = 0;  // labelled trajectories
   std::int64_t per_segment = 0;   // queries, per-segment convention
   std::int64_t reference = 0;     // queries, reference convention
+  std::int64_t states = 0;        // state-level queries (the adaptive bonus), one query each
   std::int64_t In(QueryConvention convention) const {
-    return convention == QueryConvention::kPerSegment ? per_segment : reference;
+    return states + (convention == QueryConvention::kPerSegment ? per_segment : reference);
   }
 };
 
@@ -244,6 +246,9 @@ class QueryAccountant {
   void AddTrajectory(int segments_shown, bool zero_total_cost);
   // The same, cut with `segment_length` (<= 0: the whole trajectory) and costs read from it.
   void AddTrajectory(const Trajectory& trajectory, int segment_length);
+  // State-level queries (one-step segments asked about a state), one query each in either
+  // convention.
+  void AddStates(std::int64_t count) { counts_.states += count; }
 
   const QueryCounts& counts() const { return counts_; }
   void set_counts(const QueryCounts& counts) { counts_ = counts; }  // checkpoints

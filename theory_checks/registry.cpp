@@ -4,6 +4,7 @@
 #include <exception>
 
 #include "core/error.h"
+#include "theory_checks/adaptive_bonus.h"
 #include "theory_checks/feasibility.h"
 #include "theory_checks/gradient_degeneracy.h"
 #include "theory_checks/noise_and_soft_labels.h"
@@ -40,6 +41,9 @@ const std::vector<CheckInfo>& Checks() {
        AtDefaults<GradientDegeneracyOptions>(CheckGradientDegeneracy)},
       {"threshold_bonus", "delta* <= b(pi_c); b(pi) from a few state-level queries", true,
        AtDefaults<ThresholdBonusOptions>(CheckThresholdBonus)},
+      {"adaptive_bonus",
+       "the adaptive bonus's rho_hat converges to J_{c*} / J_c as state labels grow", true,
+       AtDefaults<AdaptiveBonusOptions>(CheckAdaptiveBonus)},
       {"noise_and_soft_labels", "where c* >= c fails: label noise and c_seg > 0 (measured)", false,
        AtDefaults<NoiseAndSoftLabelsOptions>(CheckNoiseAndSoftLabels)},
   };

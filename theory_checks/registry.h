@@ -6,7 +6,8 @@
 //   }
 //
 // Names: surrogate_bound, optimal_classifier, overestimation, feasibility, gradient_degeneracy,
-// threshold_bonus (must hold), noise_and_soft_labels (a measurement: must_hold = false).
+// threshold_bonus, adaptive_bonus (must hold), noise_and_soft_labels (a measurement: must_hold =
+// false).
 
 #include <cstdint>
 #include <functional>

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <map>
 #include <numeric>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -347,6 +348,85 @@ TEST(RlsfTest, BadOptionsAreRefusedByName) {
   refused({"cost_model.threshold=1.0"}, "cost_model.threshold");
   refused({"feedback.evaluator=teacher"}, "feedback.evaluator");
   refused({"cost_model.load=/nonexistent/model.bin"}, "cost_model.load");
+  // The adaptive bonus: a share in [0, 0.5], and an evaluator that can label states.
+  const std::string share = "constraint.adaptive_bonus.query_share";
+  refused({share + "=0.6"}, share);
+  refused({share + "=-0.1"}, share);
+  refused({share + "=0.05", "feedback.evaluator=replay", "feedback.replay_file=queries.csv"},
+          share);
+  refused({share + "=0.05", "feedback.segment_cost_threshold=0.5"}, share);
+  refused({share + "=0.05", "cost_model.load=model.bin"}, share);
+  refused({"constraint.adaptive_bonus.window_iterations=0"},
+          "constraint.adaptive_bonus.window_iterations");
+}
+
+// The adaptive bonus on pendulum_constrained with an oracle: at most 5% of the segment queries
+// go to states, every one of them in queries.csv (kind "state") and in `queries`; the learner's
+// limit is c_max + b_hat (the additive form); the estimates say the learnt cost over-estimates
+// (Prop. 3), and b_hat is of the order of the bias the run measured with the true cost in view.
+TEST(RlsfTest, TheAdaptiveBonusEstimatesTheOverEstimationWithFewStateQueries) {
+  const std::string run = FreshFolder("rlsf_adaptive");
+  ASSERT_TRUE(TrainInto(run, Configure(ConfigPath("pendulum_constrained_rlsf.yaml"),
+                                       {"run.iterations=12", "run.checkpoint_every_iterations=0",
+                                        "constraint.adaptive_bonus.query_share=0.05"}))
+                  .completed);
+  auto m = ReadMetrics(run + "/metrics.csv");
+  const std::vector<double> queries = Numbers(m.at("queries"));
+  const std::vector<double> states = Numbers(m.at("state_queries"));
+  const std::vector<double> estimate = Numbers(m.at("overestimation_estimate"));
+  const std::vector<double> bias = Numbers(m.at("overestimation_bias"));
+  const std::vector<double> ratio = Numbers(m.at("overestimation_ratio"));
+  const std::vector<double> limit = Numbers(m.at("learner_cost_limit"));
+  const std::vector<double> measured_bias = Numbers(m.at("bias_estimate"));
+  ASSERT_FALSE(queries.empty());
+  EXPECT_GT(states.back(), 0.0);
+  EXPECT_LE(states.back(), 0.05 * (queries.back() - states.back()) + 1e-9);
+  const double cost_limit = 5.0;  // the task's (cost_limit -1 in the config), threshold_bonus 0
+  for (std::size_t i = 0; i < limit.size(); ++i) {
+    EXPECT_NEAR(limit[i], cost_limit + bias[i], 1e-9 * limit[i]) << "iteration " << i + 1;
+    EXPECT_EQ(estimate[i], bias[i]);
+  }
+  EXPECT_GT(ratio.back(), 1.0);
+  EXPECT_GT(bias.back(), 0.0);
+  // b_hat against the bias the run measured (inferred less true cost, every episode) over the
+  // iterations whose true episode cost was within the limit: the bias at the limit, which b_hat
+  // estimates from past queried episodes (hence only the same order of magnitude is asked; the
+  // first design, the bias of every queried episode, gave 50 against 4 here and fails this).
+  const std::vector<double> truth = Numbers(m.at("true_cost"));
+  double within = 0.0;
+  int count = 0;
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    if (truth[i] <= cost_limit) {
+      within += measured_bias[i];
+      ++count;
+    }
+  }
+  ASSERT_GT(count, 0) << "the policy never met the limit";
+  const double measured = within / count;
+  EXPECT_GT(bias.back(), 0.25 * measured) << "measured " << measured;
+  EXPECT_LT(bias.back(), 4.0 * measured) << "measured " << measured;
+  // queries.csv: one row a query, the state rows one step long.
+  std::ifstream in(run + "/queries.csv");
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, RlsfLoop::kQueriesHeader);
+  std::int64_t rows = 0, state_rows = 0;
+  while (std::getline(in, line)) {
+    ++rows;
+    std::vector<std::string> fields;
+    std::stringstream row(line);
+    for (std::string field; std::getline(row, field, ',');) fields.push_back(field);
+    ASSERT_EQ(fields.size(), 9u) << line;
+    if (fields[8] == "state") {
+      ++state_rows;
+      EXPECT_EQ(fields[5], "1") << line;  // a state is a one-step segment
+    } else {
+      EXPECT_TRUE(line.ends_with(",segment")) << line;
+    }
+  }
+  EXPECT_EQ(rows, static_cast<std::int64_t>(queries.back()));
+  EXPECT_EQ(state_rows, static_cast<std::int64_t>(states.back()));
+  std::filesystem::remove_all(run);
 }
 
 }  // namespace

@@ -5,6 +5,8 @@ rlsf_add_test(cost_learning_cost_model_test SOURCES cost_model_test.cpp
 rlsf_add_test(cost_learning_fitter_test SOURCES fitter_test.cpp DEPS rlsf_cost_learning)
 # evaluators, buffers, novelty and selectors:
 rlsf_add_test(cost_learning_evaluators_test SOURCES evaluators_test.cpp DEPS rlsf_cost_learning)
+rlsf_add_test(cost_learning_overestimation_test SOURCES overestimation_test.cpp
+              DEPS rlsf_cost_learning)
 rlsf_add_test(cost_learning_buffers_test SOURCES buffers_test.cpp DEPS rlsf_cost_learning)
 rlsf_add_test(cost_learning_novelty_test SOURCES novelty_test.cpp DEPS rlsf_cost_learning)
 rlsf_add_test(cost_learning_selectors_test SOURCES selectors_test.cpp DEPS rlsf_cost_learning)

@@ -10,6 +10,8 @@ rlsf_add_test(theory_checks_gradient_degeneracy_test SOURCES gradient_degeneracy
               DEPS rlsf_theory_checks LABELS theory)
 rlsf_add_test(theory_checks_threshold_bonus_test SOURCES threshold_bonus_test.cpp
               DEPS rlsf_theory_checks LABELS theory)
+rlsf_add_test(theory_checks_adaptive_bonus_test SOURCES adaptive_bonus_test.cpp
+              DEPS rlsf_theory_checks LABELS theory)
 rlsf_add_test(theory_checks_noise_and_soft_labels_test SOURCES noise_and_soft_labels_test.cpp
               DEPS rlsf_theory_checks LABELS theory)
 rlsf_add_test(theory_checks_registry_test SOURCES registry_test.cpp DEPS rlsf_theory_checks LABELS theory)

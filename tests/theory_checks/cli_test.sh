@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# `rlsf theory` end to end: every check at its defaults (the six that must hold pass, the noise
+# `rlsf theory` end to end: every check at its defaults (the seven that must hold pass, the noise
 # check reports and does not count), one check by name, JSON and Markdown reports written
 # atomically, and bad input (an unknown check is an error naming the flag; nothing is written).
 # Usage: cli_test.sh RLSF_BINARY
@@ -9,12 +9,12 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 source "$(dirname "${BASH_SOURCE[0]}")/../testing/cli_helpers.sh"
 
-# All seven checks at their defaults; exit 0 although the noise check reports 'broken'.
+# All eight checks at their defaults; exit 0 although the noise check reports 'broken'.
 start=$(date +%s)
 "$rlsf" theory --json --out "$work/report.md" > "$work/all.json" || fail "rlsf theory exited $?"
 echo "rlsf theory --json: $(( $(date +%s) - start )) s"
-json_check "$work/all.json" "len(r) == 7"
-json_check "$work/all.json" "[c['name'] for c in r] == ['surrogate_bound', 'optimal_classifier', 'overestimation', 'feasibility', 'gradient_degeneracy', 'threshold_bonus', 'noise_and_soft_labels']"
+json_check "$work/all.json" "len(r) == 8"
+json_check "$work/all.json" "[c['name'] for c in r] == ['surrogate_bound', 'optimal_classifier', 'overestimation', 'feasibility', 'gradient_degeneracy', 'threshold_bonus', 'adaptive_bonus', 'noise_and_soft_labels']"
 json_check "$work/all.json" "all(c['passed'] for c in r if c['must_hold'])"
 json_check "$work/all.json" "[c['name'] for c in r if not c['must_hold']] == ['noise_and_soft_labels'] and not r[-1]['passed']"
 json_check "$work/all.json" "all(set(c) >= {'name', 'passed', 'measured', 'bound', 'tolerance', 'details', 'parts', 'tables', 'values'} for c in r)"

@@ -13,7 +13,7 @@ TEST(RegistryTest, ListsTheSevenChecksInOrder) {
   EXPECT_EQ(CheckNames(),
             (std::vector<std::string>{"surrogate_bound", "optimal_classifier", "overestimation",
                                       "feasibility", "gradient_degeneracy", "threshold_bonus",
-                                      "noise_and_soft_labels"}));
+                                      "adaptive_bonus", "noise_and_soft_labels"}));
   for (const CheckInfo& check : Checks()) {
     EXPECT_EQ(check.must_hold, check.name != "noise_and_soft_labels") << check.name;
     EXPECT_FALSE(check.summary.empty());
