@@ -155,6 +155,17 @@ const std::vector<Panel>& LearningCurvePanels() {
       {"lambda", "lambda", "Lagrange multiplier", "lambda", false},
       {"queries", "queries", "Queries (cumulative)", "queries", false},
       {"classifier_accuracy", "classifier_accuracy", "Classifier accuracy", "accuracy", false},
+      // The over-estimation's diagnosis (docs/overestimation.md).
+      {"bias_estimate", "bias_estimate", "Learnt less true episode cost", "cost per episode",
+       false},
+      {"false_positive_rate", "false_positive_rate", "False-positive rate (state level)",
+       "share of safe steps called unsafe", false},
+      {"false_negative_rate", "false_negative_rate", "False-negative rate (state level)",
+       "share of unsafe steps called safe", false},
+      {"unsafe_segment_share", "unsafe_segment_share", "Labelled segments that are unsafe",
+       "share of the iteration's segments", false},
+      {"overestimation_estimate", "overestimation_estimate", "Adaptive bonus's estimate",
+       "b_hat (additive) or rho_hat (ratio)", false},
   };
   return panels;
 }

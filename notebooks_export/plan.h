@@ -27,7 +27,9 @@ struct Panel {
   std::string y_label;
   bool show_cost_limit = false;  // a dashed line at the runs' cost limit
 };
-// return, true_cost, inferred_cost, lambda, queries, classifier_accuracy.
+// return, true_cost, inferred_cost, lambda, queries, classifier_accuracy, bias_estimate,
+// false_positive_rate, false_negative_rate, unsafe_segment_share, overestimation_estimate (each
+// only when some run has the column).
 const std::vector<Panel>& LearningCurvePanels();
 
 // One line of a panel: row i holds the mean, min and max over the group's runs that have a finite

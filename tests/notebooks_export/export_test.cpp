@@ -74,16 +74,17 @@ TEST(Export, WritesTheNotebookAndAPngAQuantity) {
   EXPECT_EQ(names,
             (std::vector<std::string>{"return.png", "true_cost.png", "inferred_cost.png",
                                       "lambda.png", "queries.png", "classifier_accuracy.png",
+                                      "false_positive_rate.png", "false_negative_rate.png",
                                       "threshold_bonus.png", "solver_study.png", "runs.ipynb"}));
-  EXPECT_EQ(report.written.back().what, "notebook: 1 run, 1 sweep, 8 plots");
+  EXPECT_EQ(report.written.back().what, "notebook: 1 run, 1 sweep, 10 plots");
   const nlohmann::json nb = nlohmann::json::parse(std::ifstream(options.notebook));
   EXPECT_EQ(nb.at("nbformat"), 4);
   // Only the written files: no temporary names left behind.
   EXPECT_EQ(std::distance(fs::directory_iterator(in.temp / "out/plots"), fs::directory_iterator()),
-            8);
+            10);
 
   // Again into the same places: the files are replaced.
-  EXPECT_EQ(Export(options).written.size(), 9u);
+  EXPECT_EQ(Export(options).written.size(), 11u);
 }
 
 TEST(Export, PlotsOnlyOrNotebookOnly) {
@@ -91,7 +92,7 @@ TEST(Export, PlotsOnlyOrNotebookOnly) {
   ExportOptions options;
   options.inputs = {in.temp / "run"};
   options.plots_folder = in.temp / "out";
-  EXPECT_EQ(Export(options).written.size(), 6u);
+  EXPECT_EQ(Export(options).written.size(), 8u);
   options.plots_folder.clear();
   options.notebook = in.temp / "out/only.ipynb";
   const ExportReport report = Export(options);

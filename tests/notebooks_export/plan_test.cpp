@@ -72,7 +72,8 @@ TEST(Plan, RlsfRunsHaveEveryPanel) {
   const Plan plan = MakePlan(std::move(runs), {});
   EXPECT_EQ(PanelFiles(plan),
             (std::vector<std::string>{"return", "true_cost", "inferred_cost", "lambda", "queries",
-                                      "classifier_accuracy"}));
+                                      "classifier_accuracy", "false_positive_rate",
+                                      "false_negative_rate"}));
   EXPECT_TRUE(plan.panels[1].show_cost_limit);
   EXPECT_FALSE(plan.panels[0].show_cost_limit);
 }
@@ -110,7 +111,7 @@ TEST(Plan, ThresholdBonusSweepGivesOnePointADeltaInOrder) {
   EXPECT_EQ(study.points[0].series, "");
   EXPECT_TRUE(study.numeric_order);
   // Its runs are RLSF runs: every panel applies.
-  EXPECT_EQ(plan.panels.size(), 6u);
+  EXPECT_EQ(plan.panels.size(), 8u);
 }
 
 TEST(Plan, SolverSweepGivesTheSolverStudyWithSeriesForOtherKeys) {
