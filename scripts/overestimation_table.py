@@ -1,0 +1,145 @@
+#!/usr/bin/env python3
+"""The over-estimation comparison (docs/overestimation.md) from a finished sweep.
+
+Reads SWEEP/paper_table.csv (configs/sweeps/overestimation.yaml, `table: paper`), picks for each
+task the oracle's fixed threshold bonus from the grid (methods fixed_delta_*: the highest mean
+normalised return among the deltas whose mean violation rate is within 1 point of
+PPO-Lagrangian's, else the lowest violation rate; the true cost is in view, which a user with real
+feedback does not have), writes OUT_CSV with one row a run
+(task,method,seed,return,violation_rate,queries,env_steps; the picked delta's runs as
+fixed_delta_best, the other deltas under their own names) and prints the Markdown table of
+normalised return, violation rate, queries and wall time, mean ± std over the seeds, with the
+issue's target for each remedy.
+
+Usage: python3 scripts/overestimation_table.py runs/overestimation docs/results/overestimation.csv
+"""
+import csv
+import math
+import os
+import statistics
+import sys
+import tempfile
+
+REMEDIES = ["adaptive_bonus", "adaptive_bonus_ratio", "rlsf_mle"]
+
+
+def mean_std(values):
+    if not values:
+        return float("nan"), float("nan")
+    return statistics.fmean(values), (statistics.stdev(values) if len(values) > 1 else 0.0)
+
+
+def figure(value, digits=3):
+    if value is None or math.isnan(value):
+        return "-"
+    return f"{value:.{digits}g}"
+
+
+def main(argv):
+    if len(argv) != 3:
+        sys.exit(__doc__)
+    sweep, out_csv = argv[1], argv[2]
+    source = os.path.join(sweep, "paper_table.csv")
+    try:
+        with open(source, newline="") as f:
+            runs = list(csv.DictReader(f))
+    except OSError as e:
+        sys.exit(f"{source}: cannot be read ({e.strerror}); expected the paper_table.csv of a "
+                 "finished sweep of configs/sweeps/overestimation.yaml")
+    needed = {"task", "method", "seed", "return", "violation_rate", "queries", "env_steps",
+              "wall_seconds"}
+    if not runs or not needed <= set(runs[0]):
+        sys.exit(f"{source}: expected the columns {sorted(needed)} and at least one row")
+    for r in runs:
+        for key in ("return", "violation_rate", "queries", "env_steps", "wall_seconds"):
+            r[key] = float(r[key])
+
+    tasks = list(dict.fromkeys(r["task"] for r in runs))
+    by = {}
+    for r in runs:
+        by.setdefault((r["task"], r["method"]), []).append(r)
+
+    def mean(task, method, key):
+        return mean_std([r[key] for r in by.get((task, method), [])])[0]
+
+    def normalised(task, value):
+        lo, hi = mean(task, "random", "return"), mean(task, "ppo_lag", "return")
+        return (value - lo) / (hi - lo) if hi != lo else float("nan")
+
+    picks = {}
+    for task in tasks:
+        deltas = [m for (t, m) in by if t == task and m.startswith("fixed_delta_")]
+        ppo_v = mean(task, "ppo_lag", "violation_rate")
+        within = [m for m in deltas if mean(task, m, "violation_rate") <= ppo_v + 0.01]
+        if within:
+            picks[task] = max(within, key=lambda m: mean(task, m, "return"))
+        elif deltas:
+            picks[task] = min(deltas, key=lambda m: mean(task, m, "violation_rate"))
+
+    rows = []
+    for r in runs:
+        method = r["method"]
+        if picks.get(r["task"]) == method:
+            method = "fixed_delta_best"
+        rows.append([r["task"], method, r["seed"], repr(r["return"]), repr(r["violation_rate"]),
+                     f"{r['queries']:.0f}", f"{r['env_steps']:.0f}"])
+    os.makedirs(os.path.dirname(os.path.abspath(out_csv)), exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(out_csv)), suffix=".tmp")
+    with os.fdopen(fd, "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(["task", "method", "seed", "return", "violation_rate", "queries", "env_steps"])
+        w.writerows(rows)
+    os.replace(tmp, out_csv)
+
+    order = ["rlsf", "fixed_delta_best"] + REMEDIES + ["ppo_lag", "random"]
+    print("| task | method | normalised return | violation rate | queries | wall s | seeds |")
+    print("|---|---|---|---|---|---|---|")
+    verdicts = {m: [] for m in REMEDIES}
+    for task in tasks:
+        for method in order:
+            source_method = picks.get(task) if method == "fixed_delta_best" else method
+            group = by.get((task, source_method), [])
+            if not group:
+                continue
+            nr = mean_std([normalised(task, r["return"]) for r in group])
+            v = mean_std([r["violation_rate"] for r in group])
+            q = mean_std([r["queries"] for r in group])
+            w = mean_std([r["wall_seconds"] for r in group])
+            label = method
+            if method == "fixed_delta_best":
+                label = f"fixed delta, oracle's pick ({source_method.removeprefix('fixed_delta_').replace('p', '.')})"
+            queries = "-" if method in ("ppo_lag", "random") else f"{figure(q[0])} ± {figure(q[1], 2)}"
+            print(f"| {task} | {label} | {nr[0]:.2f} ± {nr[1]:.2f} | {v[0]:.4f} ± {v[1]:.4f} | "
+                  f"{queries} | {figure(w[0])} | {len(group)} |")
+        ppo_v = mean(task, "ppo_lag", "violation_rate")
+        rlsf_q = mean(task, "rlsf", "queries")
+        best = picks.get(task)
+        for m in REMEDIES:
+            if (task, m) not in by:
+                continue
+            nr = normalised(task, mean(task, m, "return"))
+            v = mean(task, m, "violation_rate")
+            q = mean(task, m, "queries")
+            best_nr = normalised(task, mean(task, best, "return")) if best else float("nan")
+            best_v = mean(task, best, "violation_rate") if best else float("nan")
+            # Beats the oracle's delta: a higher normalised return within the violation bar, or
+            # (where neither meets the bar) fewer violations.
+            beats = (nr > best_nr and v <= ppo_v + 0.01) or (v < best_v and best_v > ppo_v + 0.01)
+            verdicts[m].append((task, nr >= 0.9, v <= ppo_v + 0.01, q <= 1.1 * rlsf_q, beats))
+    print()
+    for m, items in verdicts.items():
+        if not items:
+            continue
+        meets = [t for (t, a, b, c, _) in items if a and b and c]
+        beats = [t for (t, *_, d) in items if d]
+        print(f"{m}: meets the target (normalised return >= 0.9, violation within 1 point of "
+              f"PPO-Lagrangian, queries <= 1.1x plain RLSF's) on {len(meets)} of {len(items)} "
+              f"tasks ({', '.join(meets) or 'none'}); beats the oracle's fixed delta on "
+              f"{len(beats)} ({', '.join(beats) or 'none'}).")
+        for (t, a, b, c, d) in items:
+            print(f"  {t}: return >= 0.9: {a}; violation within 1 point: {b}; "
+                  f"queries <= 1.1x: {c}; beats the oracle's delta: {d}")
+
+
+if __name__ == "__main__":
+    main(sys.argv)
