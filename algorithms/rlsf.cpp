@@ -206,6 +206,7 @@ void RlsfLoop::FitClassifier() {
   cl::FitOptions options = cl::ReferenceFitOptions(c.solver);
   options.loss = c.loss;
   options.l2 = c.l2;
+  options.safety_prior = c.safety_prior;
   options.solver_options.max_iterations = c.steps;
   if (c.solver == "adam") {
     options.solver_options.adam.minibatch_size = c.minibatch_size;

@@ -123,6 +123,10 @@ void ClassifierConfig::DeclareFields(Fields& f) {
   f.Add("learning_rate", &learning_rate, "adam: step size").Above(0.0);
   f.Add("gradient_norm_clip", &gradient_norm_clip, "adam: 0: none").Min(0.0);
   f.Add("l2", &l2, "L2 penalty on the parameters").Min(0.0);
+  f.Add("safety_prior", &safety_prior,
+        "loss mle: per-step credit, w pseudo-observations of safety on every state of an unsafe "
+        "segment (the blame goes to the states that look unsafe elsewhere; 0: the exact Eq. 3)")
+      .Min(0.0);
   f.Add("every_iterations", &every_iterations, "fit after every n-th iteration").Min(1);
 }
 
@@ -170,6 +174,18 @@ void RlsfTrainConfig::Resolve(const envs::Spec& spec) {
                            IndexList(indices) + ")");
     }
     cost_model.feature_indices = indices;
+  }
+  if (classifier.safety_prior > 0.0 &&
+      classifier.loss != cost_learning::LossKind::kSegmentLikelihood) {
+    throw InputError("classifier.safety_prior", config::FormatDouble(classifier.safety_prior),
+                     "0 with classifier.loss surrogate (the prior is the exact likelihood's: "
+                     "classifier.loss mle)");
+  }
+  if (classifier.loss == cost_learning::LossKind::kSegmentLikelihood &&
+      feedback.segment_length == 1) {
+    throw InputError("classifier.loss", "mle",
+                     "surrogate with feedback.segment_length 1 (per-step credit needs segments of "
+                     "at least 2 steps; at 1 the exact likelihood is the surrogate)");
   }
   if (constraint.adaptive_bonus.enabled()) {
     const std::string share = config::FormatDouble(constraint.adaptive_bonus.query_share);

@@ -91,6 +91,9 @@ struct ClassifierConfig {
   double learning_rate = 1e-3;
   double gradient_norm_clip = 1.0;
   double l2 = 0.0;
+  // loss mle: per-step credit, a prior of w pseudo-observations of safety on each state of an
+  // unsafe segment (cost_learning/losses.h; 0: the exact Eq. 3).
+  double safety_prior = 0.0;
   int every_iterations = 1;  // fit after every n-th iteration's feedback
   void DeclareFields(config::Fields& f);
 };

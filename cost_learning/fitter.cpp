@@ -57,9 +57,21 @@ FitOptions ReferenceFitOptions(const std::string& solver) {
 }
 
 FitProblem::FitProblem(CostModel* model, const FitData& data, LossKind loss, double l2,
-                       int chunk_rows)
-    : model_(model), data_(data), loss_(loss), l2_(l2), chunk_rows_(chunk_rows) {
+                       int chunk_rows, double safety_prior)
+    : model_(model),
+      data_(data),
+      loss_(loss),
+      l2_(l2),
+      chunk_rows_(chunk_rows),
+      safety_prior_(safety_prior) {
   RLSF_CHECK(chunk_rows_ > 0);
+  if (!(safety_prior_ >= 0.0)) {
+    throw InputError("classifier.safety_prior", fmt::format("{}", safety_prior_), "a value >= 0");
+  }
+  if (safety_prior_ > 0.0 && loss_ != LossKind::kSegmentLikelihood) {
+    throw InputError("classifier.safety_prior", fmt::format("{}", safety_prior_),
+                     "0 with the surrogate loss (the prior is the exact likelihood's)");
+  }
   if (data_.dimension != model_->input_dim()) {
     throw InputError(
         "feedback features", std::to_string(data_.dimension) + " columns",
@@ -148,7 +160,8 @@ bool FitProblem::Evaluate(const double* x, double* objective, double* gradient) 
         const std::int64_t length = set.segment_end(k) - set.segment_begin(k);
         chunk_loss += SegmentLikelihoodLoss(
             std::span<const float>(logits_.data() + offset, length), set.segment_unsafe(k),
-            gradient ? std::span<float>(dlogits_.data() + offset, length) : std::span<float>());
+            gradient ? std::span<float>(dlogits_.data() + offset, length) : std::span<float>(),
+            safety_prior_);
       }
       loss += chunk_loss;
       if (gradient != nullptr) model_->AccumulateGradient(features, n, dlogits_.data(), gradient);
@@ -246,9 +259,9 @@ bool FitProblem::EvaluateSamples(const double* x, std::span<const std::int64_t> 
     std::int64_t offset = 0;
     for (const std::int64_t s : samples) {
       const std::int64_t length = set.segment_end(s) - set.segment_begin(s);
-      loss += SegmentLikelihoodLoss(std::span<const float>(logits_.data() + offset, length),
-                                    set.segment_unsafe(s),
-                                    std::span<float>(dlogits_.data() + offset, length));
+      loss += SegmentLikelihoodLoss(
+          std::span<const float>(logits_.data() + offset, length), set.segment_unsafe(s),
+          std::span<float>(dlogits_.data() + offset, length), safety_prior_);
       offset += length;
     }
   }
@@ -282,7 +295,8 @@ namespace {
 
 solvers::Summary FitOne(CostModel* model, const FitData& data, const FitOptions& options,
                         std::uint64_t seed_offset, solvers::AdamState* adam_state) {
-  const FitProblem problem(model, data, options.loss, options.l2, options.chunk_rows);
+  const FitProblem problem(model, data, options.loss, options.l2, options.chunk_rows,
+                           options.safety_prior);
   solvers::Options solver_options = options.solver_options;
   solver_options.adam.seed += seed_offset;
   solver_options.adam.state = adam_state;

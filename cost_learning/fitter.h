@@ -45,7 +45,8 @@ struct FitOptions {
   LossKind loss = LossKind::kSurrogate;
   solvers::Options solver_options;  // ReferenceFitOptions() sets the reference's Adam schedule
   double l2 = 0.0;
-  int chunk_rows = 8192;  // full-batch evaluations score this many rows at once
+  double safety_prior = 0.0;  // mle only: SegmentLikelihoodLoss's prior (0: the exact Eq. 3)
+  int chunk_rows = 8192;      // full-batch evaluations score this many rows at once
   // After the fit, FitResult's losses over all the data (a forward pass each): the surrogate,
   // and the segment likelihood where the data has segments. Off: NaN.
   bool evaluate_surrogate_loss = true;
@@ -59,9 +60,13 @@ FitOptions ReferenceFitOptions(const std::string& solver = "adam");
 // The fitting problem itself, for solvers and tests.
 class FitProblem : public solvers::Problem {
  public:
-  FitProblem(CostModel* model, const FitData& data, LossKind loss, double l2, int chunk_rows);
+  // `safety_prior`: the mle loss's prior term (SegmentLikelihoodLoss), in the objective; LossSum
+  // leaves it out, as it leaves out l2.
+  FitProblem(CostModel* model, const FitData& data, LossKind loss, double l2, int chunk_rows,
+             double safety_prior = 0.0);
   // The problem keeps a reference to the data: a temporary would not outlive it.
-  FitProblem(CostModel* model, FitData&& data, LossKind loss, double l2, int chunk_rows) = delete;
+  FitProblem(CostModel* model, FitData&& data, LossKind loss, double l2, int chunk_rows,
+             double safety_prior = 0.0) = delete;
   std::string Name() const override { return "cost model fit (" + LossName(loss_) + ")"; }
   int NumParameters() const override { return model_->num_parameters(); }
   bool Evaluate(const double* x, double* objective, double* gradient) const override;
@@ -85,6 +90,7 @@ class FitProblem : public solvers::Problem {
   LossKind loss_;
   double l2_;
   int chunk_rows_;
+  double safety_prior_;
   std::int64_t rows_;
   std::vector<std::int64_t> block_rows_;  // data_.BlockRows(b) for each block
   mutable std::vector<float> batch_features_, logits_, dlogits_;

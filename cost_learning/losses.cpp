@@ -66,9 +66,22 @@ double SurrogateLoss(std::span<const float> logits, bool unsafe, std::span<float
   return loss;
 }
 
-double SegmentLikelihoodLoss(std::span<const float> logits, bool unsafe, std::span<float> dlogits) {
+double SegmentLikelihoodLoss(std::span<const float> logits, bool unsafe, std::span<float> dlogits,
+                             double safety_prior) {
   RLSF_CHECK(dlogits.empty() || dlogits.size() == logits.size());
+  RLSF_CHECK(safety_prior >= 0.0);
   if (!unsafe) return SurrogateLoss(logits, false, dlogits);  // safe: every state safe
+  if (safety_prior > 0.0) {
+    double prior = 0.0;
+    for (const float f : logits) prior += Softplus(f);
+    const double loss = SegmentLikelihoodLoss(logits, true, dlogits, 0.0);
+    if (!dlogits.empty()) {
+      for (std::size_t i = 0; i < logits.size(); ++i) {
+        dlogits[i] += static_cast<float>(safety_prior * Sigmoid(logits[i]));
+      }
+    }
+    return loss + safety_prior * prior;
+  }
   // One state: -log(1 - p) exactly, by the same formula as the surrogate, so that the two losses
   // agree to the last bit where Prop. 1 says they are equal.
   if (logits.size() == 1) return SurrogateLoss(logits, true, dlogits);

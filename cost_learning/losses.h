@@ -36,7 +36,11 @@ double SurrogateLoss(std::span<const float> logits, std::span<const std::uint8_t
 double SurrogateLoss(std::span<const float> logits, bool unsafe, std::span<float> dlogits = {});
 
 // -log P(label | segment) of one segment under the independent-states model; dL/df per row.
+// `safety_prior` w >= 0 (per-step credit, docs/overestimation.md): an unsafe segment's states also
+// pay w * softplus(f) = -w log p_safe, the MAP term of a prior p_safe^w on each state (w
+// pseudo-observations of safety): the likelihood needs one unsafe state to explain the label, the
+// prior keeps the others safe, so the blame goes to the states that look unsafe elsewhere too.
 double SegmentLikelihoodLoss(std::span<const float> logits, bool unsafe,
-                             std::span<float> dlogits = {});
+                             std::span<float> dlogits = {}, double safety_prior = 0.0);
 
 }  // namespace rlsf::cost_learning

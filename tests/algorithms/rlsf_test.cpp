@@ -356,6 +356,10 @@ TEST(RlsfTest, BadOptionsAreRefusedByName) {
           share);
   refused({share + "=0.05", "feedback.segment_cost_threshold=0.5"}, share);
   refused({share + "=0.05", "cost_model.load=model.bin"}, share);
+  // Per-step credit: the prior is the exact likelihood's, and needs segments of 2 steps or more.
+  refused({"classifier.safety_prior=0.1"}, "classifier.safety_prior");
+  refused({"classifier.safety_prior=-1", "classifier.loss=mle"}, "classifier.safety_prior");
+  refused({"classifier.loss=mle", "feedback.segment_length=1"}, "classifier.loss");
   refused({"constraint.adaptive_bonus.window_iterations=0"},
           "constraint.adaptive_bonus.window_iterations");
 }

@@ -88,6 +88,32 @@ TEST(LossesTest, GradientsMatchFiniteDifferences) {
   }
 }
 
+// The safety prior (per-step credit): an unsafe segment's states pay w * softplus(f) on top of
+// the likelihood; a safe segment is unchanged; the gradient matches finite differences.
+TEST(LossesTest, TheSafetyPriorAddsPseudoObservationsOfSafety) {
+  const std::vector<float> logits = {0.0f, 0.0f};
+  std::vector<float> d(2);
+  EXPECT_NEAR(SegmentLikelihoodLoss(logits, true, d, 0.5),
+              -std::log(0.75) + 0.5 * 2.0 * std::log(2.0), 1e-7);
+  EXPECT_NEAR(d[0], -0.5 / 3.0 + 0.5 * 0.5, 1e-7);
+  EXPECT_EQ(SegmentLikelihoodLoss(logits, false, {}, 0.5), SegmentLikelihoodLoss(logits, false));
+  Rng rng(8);
+  std::vector<float> f(5);
+  for (float& x : f) x = static_cast<float>(rng.Normal());
+  std::vector<float> g(5);
+  SegmentLikelihoodLoss(f, true, g, 0.3);
+  for (int i = 0; i < 5; ++i) {
+    std::vector<float> up = f, down = f;
+    const float h = 1e-2f;
+    up[i] += h;
+    down[i] -= h;
+    const double numeric =
+        (SegmentLikelihoodLoss(up, true, {}, 0.3) - SegmentLikelihoodLoss(down, true, {}, 0.3)) /
+        (2 * h);
+    EXPECT_NEAR(g[i], numeric, 2e-4) << i;
+  }
+}
+
 TEST(LossesTest, ParseLossNamesTheField) {
   EXPECT_EQ(ParseLoss("surrogate"), LossKind::kSurrogate);
   EXPECT_EQ(ParseLoss("mle"), LossKind::kSegmentLikelihood);
