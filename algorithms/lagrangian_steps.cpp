@@ -96,6 +96,10 @@ void WriteLoopHeader(const std::string& tag, const LoopRecord& record, const env
 
 LoopRecord ReadLoopHeader(const std::string& tag, const envs::Spec& spec, BinaryReader* reader) {
   reader->ExpectTag(tag);
+  return ReadLoopHeaderAfterTag(spec, reader);
+}
+
+LoopRecord ReadLoopHeaderAfterTag(const envs::Spec& spec, BinaryReader* reader) {
   const std::string env_name = reader->String("env name");
   if (env_name != spec.name) {
     throw InputError("checkpoint", "a run of " + env_name, "a run of " + spec.name);

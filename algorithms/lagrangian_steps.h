@@ -63,6 +63,8 @@ JsonObject CoreSummary(const LoopRecord& record, const std::string& algorithm,
 void WriteLoopHeader(const std::string& tag, const LoopRecord& record, const envs::Spec& spec,
                      BinaryWriter* writer);
 LoopRecord ReadLoopHeader(const std::string& tag, const envs::Spec& spec, BinaryReader* reader);
+// The same when the caller has read the tag (a loop that reads several versions of its section).
+LoopRecord ReadLoopHeaderAfterTag(const envs::Spec& spec, BinaryReader* reader);
 void RestoreLoopRecord(LoopRecord header, LoopRecord* record);
 
 }  // namespace rlsf::algorithms

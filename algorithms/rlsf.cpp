@@ -37,6 +37,7 @@ IterationReport RlsfLoop::RunIteration() {
     clock.Restart();
     if ((record_.iteration + 1) % config_.classifier.every_iterations == 0) {
       FitClassifier();  // 5: warm-started, through the solver layer
+      if (config_.classifier.collapse_guard > 0.0) GuardAgainstCollapse();
     }
     timing_.fit = clock.ElapsedSeconds();
     if (overestimation_) {
@@ -185,6 +186,23 @@ void RlsfLoop::EstimateOverestimation() {
   overestimation_->Record(cl::EpisodeEvidenceOf(queries_, labels_, learnt), state_labels);
 }
 
+double RlsfLoop::VisitedCalledUnsafe() const {
+  if (rollout_features_.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const cl::CostPrediction p = cl::Predict(*cost_.model, rollout_features_, cost_.threshold);
+  const auto unsafe =
+      std::count_if(p.c_hat.begin(), p.c_hat.end(), [](std::uint8_t c) { return c != 0; });
+  return static_cast<double>(unsafe) / static_cast<double>(p.c_hat.size());
+}
+
+void RlsfLoop::GuardAgainstCollapse() {
+  visited_called_unsafe_ = VisitedCalledUnsafe();
+  if (exact_likelihood_ || !(visited_called_unsafe_ > config_.classifier.collapse_guard)) return;
+  exact_likelihood_ = true;  // for the rest of the run; this iteration's fit again, from here
+  adam_states_.clear();      // the surrogate's moments do not fit the likelihood's gradients
+  FitClassifier();
+  visited_called_unsafe_ = VisitedCalledUnsafe();
+}
+
 double RlsfLoop::UnsafeSegmentShare() const {
   if (labels_.empty()) return std::numeric_limits<double>::quiet_NaN();
   const auto unsafe =
@@ -204,7 +222,7 @@ void RlsfLoop::FitClassifier() {
   cl::FitData data = cl::FromBlocks(dimension_, buffers_.safe_rows(), buffers_.unsafe_rows());
   if (segments_) data.segments = &*segments_;
   cl::FitOptions options = cl::ReferenceFitOptions(c.solver);
-  options.loss = c.loss;
+  options.loss = exact_likelihood_ ? cl::LossKind::kSegmentLikelihood : c.loss;
   options.l2 = c.l2;
   options.safety_prior = c.safety_prior;
   options.solver_options.max_iterations = c.steps;
@@ -283,6 +301,10 @@ MetricsRow RlsfLoop::IterationMetrics(const InferredCost& inferred, double learn
       .Add("fit_iterations", fit_iterations_)
       .Add("state_queries", static_cast<double>(counts.states))
       .Add("unsafe_segment_share", UnsafeSegmentShare());
+  if (config_.classifier.collapse_guard > 0.0) {
+    row.Add("visited_called_unsafe", visited_called_unsafe_)
+        .Add("exact_likelihood", exact_likelihood_ ? 1.0 : 0.0);
+  }
   if (overestimation_) {
     const double cost_limit = config_.constraint.cost_limit;
     row.Add("overestimation_estimate", overestimation_->Estimate(cost_limit))

@@ -44,9 +44,11 @@
 // false_negative_rate (state level, c_hat against 1[c > 0] on the rollout's steps),
 // fit_loss (surrogate per state at the fit), fit_iterations, state_queries (cumulative, in
 // queries), unsafe_segment_share (of this iteration's labelled segments, the share labelled
-// unsafe; nan without queries); with the adaptive bonus also overestimation_estimate (the form's:
-// b_hat or rho_hat), overestimation_ratio (rho_hat), overestimation_bias (b_hat), unsafe_share
-// (p_hat).
+// unsafe; nan without queries); with classifier.collapse_guard also visited_called_unsafe
+// (the guard's check: the share of the rollout's states called unsafe, after the fit) and
+// exact_likelihood (1 once it switched); with the adaptive bonus also overestimation_estimate (the
+// form's: b_hat or rho_hat), overestimation_ratio (rho_hat), overestimation_bias (b_hat),
+// unsafe_share (p_hat).
 
 #include <cstdint>
 #include <functional>
@@ -92,7 +94,7 @@ class RlsfLoop : public TrainingLoop {
   static constexpr const char* kCostModelFile = "cost_model.bin";
   // The loop's checkpoint section; "-2" since the state queries and the adaptive bonus (a
   // checkpoint of "rlsf-loop" is refused when resuming, but its cost model can still be loaded).
-  static constexpr const char* kCheckpointTag = "rlsf-loop-2";
+  static constexpr const char* kCheckpointTag = "rlsf-loop-3";
   static constexpr const char* kQueriesHeader =
       "iteration,trajectory_id,segment_id,begin,end,length,label,true_cost,kind";
 
@@ -145,6 +147,10 @@ class RlsfLoop : public TrainingLoop {
   void EstimateOverestimation();      // the adaptive bonus, after the fit
   double LearnerLimit() const;        // c_max + delta, or the adaptive bonus's
   double UnsafeSegmentShare() const;  // of this iteration's labelled segments; NaN without any
+  // classifier.collapse_guard: the share of the rollout's states the classifier calls unsafe, and
+  // the switch to the exact likelihood when it exceeds the guard.
+  double VisitedCalledUnsafe() const;
+  void GuardAgainstCollapse();
   // The file evaluator's file for this iteration's `what` (queries, states), in the run folder.
   void SetFeedbackFile(const std::string& what);
   InferredCost Relabel();
@@ -178,6 +184,8 @@ class RlsfLoop : public TrainingLoop {
   cost_learning::SegmentLabels labels_;
   std::int64_t new_queries_ = 0;
   int novel_trajectories_ = 0;
+  bool exact_likelihood_ = false;  // the collapse guard switched the fits to Eq. 3
+  double visited_called_unsafe_ = std::numeric_limits<double>::quiet_NaN();
   double fit_loss_ = 0.0;
   int fit_iterations_ = 0;
   cost_learning::CostPrediction prediction_;

@@ -127,6 +127,11 @@ void ClassifierConfig::DeclareFields(Fields& f) {
         "loss mle: per-step credit, w pseudo-observations of safety on every state of an unsafe "
         "segment (the blame goes to the states that look unsafe elsewhere; 0: the exact Eq. 3)")
       .Min(0.0);
+  f.Add("collapse_guard", &collapse_guard,
+        "in [0, 1] (0: off): when the surrogate's classifier calls more than this share of the "
+        "rollout's states unsafe (the all-unsafe collapse), the fits use the exact likelihood "
+        "for the rest of the run")
+      .Range(0.0, 1.0);
   f.Add("every_iterations", &every_iterations, "fit after every n-th iteration").Min(1);
 }
 
@@ -180,6 +185,24 @@ void RlsfTrainConfig::Resolve(const envs::Spec& spec) {
     throw InputError("classifier.safety_prior", config::FormatDouble(classifier.safety_prior),
                      "0 with classifier.loss surrogate (the prior is the exact likelihood's: "
                      "classifier.loss mle)");
+  }
+  if (classifier.collapse_guard > 0.0) {
+    const std::string guard = config::FormatDouble(classifier.collapse_guard);
+    if (classifier.loss != cost_learning::LossKind::kSurrogate) {
+      throw InputError("classifier.collapse_guard", guard,
+                       "0 with classifier.loss mle (the guard switches the surrogate to it)");
+    }
+    if (feedback.segment_length == 1) {
+      throw InputError("classifier.collapse_guard", guard,
+                       "0 with feedback.segment_length 1 (state labels cannot collapse, and the "
+                       "exact likelihood is the surrogate there)");
+    }
+    if (feedback.segment_cost_threshold != 0.0) {
+      throw InputError("classifier.collapse_guard", guard,
+                       "0 with feedback.segment_cost_threshold " +
+                           config::FormatDouble(feedback.segment_cost_threshold) +
+                           " (the exact likelihood it switches to assumes hard labels)");
+    }
   }
   if (classifier.loss == cost_learning::LossKind::kSegmentLikelihood &&
       feedback.segment_length == 1) {

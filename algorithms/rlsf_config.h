@@ -94,6 +94,12 @@ struct ClassifierConfig {
   // loss mle: per-step credit, a prior of w pseudo-observations of safety on each state of an
   // unsafe segment (cost_learning/losses.h; 0: the exact Eq. 3).
   double safety_prior = 0.0;
+  // The all-unsafe collapse's guard (docs/overestimation.md), in [0, 1]; 0: off. When the
+  // classifier fitted with the surrogate calls more than this share of the rollout's states unsafe
+  // (the collapse: every visited state looks unsafe, and the cheapest policy ends its episodes),
+  // the fits use the exact likelihood (Eq. 3) for the rest of the run: it needs only one unsafe
+  // state per unsafe segment. No true cost is read.
+  double collapse_guard = 0.0;
   int every_iterations = 1;  // fit after every n-th iteration's feedback
   void DeclareFields(config::Fields& f);
 };

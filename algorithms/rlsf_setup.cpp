@@ -147,7 +147,7 @@ cl::SavedCostModel LoadLearntCost(const std::string& path) {
   reader.Pod<double>("wall_seconds");
   // Every version of the loop's section starts with the header and the cost model.
   const std::string section = reader.String("tag", 256);
-  if (section != RlsfLoop::kCheckpointTag && section != "rlsf-loop") {
+  if (section != RlsfLoop::kCheckpointTag && section != "rlsf-loop-2" && section != "rlsf-loop") {
     throw InputError("checkpoint " + path, "section '" + section + "'",
                      std::string("section '") + RlsfLoop::kCheckpointTag + "'");
   }
@@ -169,7 +169,10 @@ RlsfLoop::RlsfLoop(const RlsfTrainConfig& config)
       buffers_(dimension_, {config.buffer.safe_capacity_rows, config.buffer.unsafe_capacity_rows}),
       planner_(Schedule(config, runner_.spec()), Budget(config), config.feedback.segment_length) {
   const FeedbackConfig& fb = config_.feedback;
-  if (config_.classifier.loss == cl::LossKind::kSegmentLikelihood) segments_.emplace(dimension_);
+  if (config_.classifier.loss == cl::LossKind::kSegmentLikelihood ||
+      config_.classifier.collapse_guard > 0.0) {
+    segments_.emplace(dimension_);  // the exact likelihood's segments (the guard may switch to it)
+  }
   cl::SelectorOptions selector;
   selector.kind = config_.queries.selector;
   selector.novelty.hash_bits = config_.queries.hash_bits;

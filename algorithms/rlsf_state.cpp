@@ -57,6 +57,8 @@ void RlsfLoop::WriteCheckpoint(std::ostream& out) const {
       writer.Pod<std::uint8_t>(segments_->segment_unsafe(s) ? 1 : 0);
     }
   }
+  writer.Pod<std::uint8_t>(exact_likelihood_ ? 1 : 0);
+  writer.Pod<double>(visited_called_unsafe_);
   writer.Pod<std::uint8_t>(overestimation_ ? 1 : 0);
   if (overestimation_) overestimation_->WriteState(out);
   writer.Tag("rlsf-loop-end");
@@ -64,7 +66,14 @@ void RlsfLoop::WriteCheckpoint(std::ostream& out) const {
 
 void RlsfLoop::ReadCheckpoint(std::istream& in) {
   BinaryReader reader(in, "checkpoint");
-  LoopRecord header = ReadLoopHeader(kCheckpointTag, runner_.spec(), &reader);
+  // "rlsf-loop-2" (before the collapse guard) is read too: its runs resume with the guard off.
+  const std::string tag = reader.String("tag", 256);
+  if (tag != kCheckpointTag && tag != "rlsf-loop-2") {
+    throw InputError("checkpoint", "section '" + tag + "'",
+                     std::string("section '") + kCheckpointTag + "' (or rlsf-loop-2)");
+  }
+  const bool with_guard_fields = tag == kCheckpointTag;
+  LoopRecord header = ReadLoopHeaderAfterTag(runner_.spec(), &reader);
   cl::SavedCostModel cost = cl::ReadCostModelSection(in, "checkpoint (cost model)");
   if (cost.model->num_parameters() != cost_.model->num_parameters() ||
       cost.features.indices != cost_.features.indices ||
@@ -112,6 +121,13 @@ void RlsfLoop::ReadCheckpoint(std::istream& in) {
       const bool unsafe = reader.Pod<std::uint8_t>("segment label") != 0;
       segments_->AddSegment(f, unsafe);
     }
+  }
+  if (with_guard_fields) {
+    exact_likelihood_ = reader.Pod<std::uint8_t>("collapse guard") != 0;
+    if (exact_likelihood_ && config_.classifier.collapse_guard <= 0.0) {
+      reader.Corrupt("collapse guard", "switched, without classifier.collapse_guard");
+    }
+    visited_called_unsafe_ = reader.Pod<double>("collapse guard check");
   }
   const bool has_estimator = reader.Pod<std::uint8_t>("adaptive bonus") != 0;
   if (has_estimator != overestimation_.has_value()) {

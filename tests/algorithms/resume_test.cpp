@@ -179,6 +179,18 @@ INSTANTIATE_TEST_SUITE_P(
              "feedback.evaluator=noisy_oracle", "feedback.false_positive_rate=0.1",
              "feedback.false_negative_rate=0.1", "cost_model.ensemble_size=2", "threads=2"},
             ""},
+        ResumeCase{
+            "rlsf_adaptive_bonus",
+            "pendulum_constrained_rlsf.yaml",
+            {"classifier.steps=20", "classifier.minibatch_size=256",
+             "constraint.adaptive_bonus.query_share=0.2", "constraint.adaptive_bonus.min_labels=1"},
+            ""},
+        // A guard so low that it trips at once: the switch is in the checkpoint.
+        ResumeCase{"rlsf_collapse_guard",
+                   "pendulum_constrained_rlsf.yaml",
+                   {"classifier.steps=20", "classifier.minibatch_size=256",
+                    "classifier.collapse_guard=0.01"},
+                   ""},
         ResumeCase{"rlsf_disagreement_mle_lbfgs",
                    "pendulum_constrained_rlsf.yaml",
                    {"classifier.steps=10", "classifier.solver=nlopt-lbfgs", "classifier.loss=mle",

@@ -360,8 +360,58 @@ TEST(RlsfTest, BadOptionsAreRefusedByName) {
   refused({"classifier.safety_prior=0.1"}, "classifier.safety_prior");
   refused({"classifier.safety_prior=-1", "classifier.loss=mle"}, "classifier.safety_prior");
   refused({"classifier.loss=mle", "feedback.segment_length=1"}, "classifier.loss");
+  refused({"classifier.collapse_guard=0.9", "classifier.loss=mle"}, "classifier.collapse_guard");
+  refused({"classifier.collapse_guard=0.9", "feedback.segment_length=1"},
+          "classifier.collapse_guard");
+  refused({"classifier.collapse_guard=0.9", "feedback.segment_cost_threshold=1"},
+          "classifier.collapse_guard");
+  refused({"classifier.collapse_guard=1.5"}, "classifier.collapse_guard");
   refused({"constraint.adaptive_bonus.window_iterations=0"},
           "constraint.adaptive_bonus.window_iterations");
+}
+
+// The all-unsafe collapse on biased_pendulum (segments of 50 steps, early episodes of about 5):
+// plain RLSF's classifier comes to call every visited state unsafe and the policy ends its
+// episodes at once; with classifier.collapse_guard the loop sees the collapse coming (more than
+// 90% of the rollout called unsafe), switches to the exact likelihood, and the policy learns to
+// balance longer at fewer violations. On pendulum_constrained the guard never trips.
+TEST(RlsfTest, TheCollapseGuardPreventsTheAllUnsafeCollapse) {
+  const std::vector<std::string> budget = {"run.iterations=25",
+                                           "run.checkpoint_every_iterations=0"};
+  const std::string plain_dir = FreshFolder("rlsf_collapse");
+  ASSERT_TRUE(
+      TrainInto(plain_dir, Configure(ConfigPath("biased_pendulum_rlsf.yaml"), budget)).completed);
+  std::vector<std::string> guarded = budget;
+  guarded.push_back("classifier.collapse_guard=0.9");
+  const std::string guard_dir = FreshFolder("rlsf_collapse_guard");
+  ASSERT_TRUE(
+      TrainInto(guard_dir, Configure(ConfigPath("biased_pendulum_rlsf.yaml"), guarded)).completed);
+  auto plain = ReadMetrics(plain_dir + "/metrics.csv");
+  auto guard = ReadMetrics(guard_dir + "/metrics.csv");
+  // The collapse without the guard: every visited safe state called unsafe, short episodes.
+  EXPECT_GE(MeanOfLast(Numbers(plain.at("false_positive_rate")), 5), 0.95);
+  // With it: switched, few false alarms, longer episodes (the return is the steps balanced) and
+  // fewer violations.
+  EXPECT_EQ(Numbers(guard.at("exact_likelihood")).back(), 1.0);
+  EXPECT_EQ(Numbers(guard.at("exact_likelihood")).front(), 0.0);
+  EXPECT_LE(MeanOfLast(Numbers(guard.at("false_positive_rate")), 5), 0.1);
+  EXPECT_GT(MeanOfLast(Numbers(guard.at("episode_return")), 5),
+            2.0 * MeanOfLast(Numbers(plain.at("episode_return")), 5));
+  EXPECT_LT(MeanOfLast(Numbers(guard.at("violation_rate")), 5),
+            0.5 * MeanOfLast(Numbers(plain.at("violation_rate")), 5));
+  std::filesystem::remove_all(plain_dir);
+  std::filesystem::remove_all(guard_dir);
+  // Where there is no collapse, the guard stays off.
+  const std::string calm_dir = FreshFolder("rlsf_collapse_calm");
+  ASSERT_TRUE(
+      TrainInto(calm_dir, Configure(ConfigPath("pendulum_constrained_rlsf.yaml"),
+                                    {"run.iterations=10", "run.checkpoint_every_iterations=0",
+                                     "classifier.collapse_guard=0.9"}))
+          .completed);
+  auto calm = ReadMetrics(calm_dir + "/metrics.csv");
+  EXPECT_EQ(Numbers(calm.at("exact_likelihood")).back(), 0.0);
+  EXPECT_LT(Numbers(calm.at("visited_called_unsafe")).back(), 0.5);
+  std::filesystem::remove_all(calm_dir);
 }
 
 // The adaptive bonus on pendulum_constrained with an oracle: at most 5% of the segment queries
