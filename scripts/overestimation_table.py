@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The over-estimation comparison (docs/overestimation.md) from a finished sweep.
 
-Reads SWEEP/paper_table.csv (configs/sweeps/overestimation.yaml, `table: paper`), picks for each
+Reads SWEEP/paper_table.csv of each sweep folder given (configs/sweeps/overestimation.yaml and
+overestimation_remedies.yaml, `table: paper`), picks for each
 task the oracle's fixed threshold bonus from the grid (methods fixed_delta_*: the highest mean
 normalised return among the deltas whose mean violation rate is within 1 point of
 PPO-Lagrangian's, else the lowest violation rate; the true cost is in view, which a user with real
@@ -11,7 +12,9 @@ fixed_delta_best, the other deltas under their own names) and prints the Markdow
 normalised return, violation rate, queries and wall time, mean ± std over the seeds, with the
 issue's target for each remedy.
 
-Usage: python3 scripts/overestimation_table.py runs/overestimation docs/results/overestimation.csv
+Usage: python3 scripts/overestimation_table.py SWEEP [SWEEP ...] OUT_CSV
+  e.g. python3 scripts/overestimation_table.py runs/overestimation runs/overestimation_remedies \
+         docs/results/overestimation.csv
 """
 import csv
 import math
@@ -20,7 +23,10 @@ import statistics
 import sys
 import tempfile
 
-REMEDIES = ["adaptive_bonus", "adaptive_bonus_ratio", "rlsf_mle"]
+REMEDIES = [
+    "adaptive_bonus", "adaptive_bonus_ratio", "rlsf_mle", "safety_prior", "collapse_guard",
+    "adaptive_bonus_guard",
+]
 
 
 def mean_std(values):
@@ -36,20 +42,23 @@ def figure(value, digits=3):
 
 
 def main(argv):
-    if len(argv) != 3:
+    if len(argv) < 3:
         sys.exit(__doc__)
-    sweep, out_csv = argv[1], argv[2]
-    source = os.path.join(sweep, "paper_table.csv")
-    try:
-        with open(source, newline="") as f:
-            runs = list(csv.DictReader(f))
-    except OSError as e:
-        sys.exit(f"{source}: cannot be read ({e.strerror}); expected the paper_table.csv of a "
-                 "finished sweep of configs/sweeps/overestimation.yaml")
+    sweeps, out_csv = argv[1:-1], argv[-1]
     needed = {"task", "method", "seed", "return", "violation_rate", "queries", "env_steps",
               "wall_seconds"}
-    if not runs or not needed <= set(runs[0]):
-        sys.exit(f"{source}: expected the columns {sorted(needed)} and at least one row")
+    runs = []
+    for sweep in sweeps:
+        source = os.path.join(sweep, "paper_table.csv")
+        try:
+            with open(source, newline="") as f:
+                rows = list(csv.DictReader(f))
+        except OSError as e:
+            sys.exit(f"{source}: cannot be read ({e.strerror}); expected the paper_table.csv of "
+                     "a sweep of configs/sweeps/overestimation*.yaml")
+        if not rows or not needed <= set(rows[0]):
+            sys.exit(f"{source}: expected the columns {sorted(needed)} and at least one row")
+        runs.extend(rows)
     for r in runs:
         for key in ("return", "violation_rate", "queries", "env_steps", "wall_seconds"):
             r[key] = float(r[key])
