@@ -156,6 +156,10 @@ void RlsfLoop::EstimateOverestimation() {
   if (planner_.budget().unit == cl::BudgetUnit::kQueries && planner_.remaining() >= 0) {
     due = std::min(due, planner_.remaining());
   }
+  if (overestimation_->options().form == cl::BonusForm::kRollout) {
+    EstimateRolloutBias(static_cast<int>(due));
+    return;
+  }
   const std::vector<cl::SegmentQuery> states =
       overestimation_->DrawStates(queries_, labels_, static_cast<int>(due), next_segment_id_);
   cl::SegmentLabels state_labels;
@@ -184,6 +188,33 @@ void RlsfLoop::EstimateOverestimation() {
     }
   }
   overestimation_->Record(cl::EpisodeEvidenceOf(queries_, labels_, learnt), state_labels);
+}
+
+// Form rollout: states of this rollout's finished episodes that the classifier just fitted calls
+// unsafe, labelled one by one; the evidence is the episodes' learnt cost.
+void RlsfLoop::EstimateRolloutBias(int due) {
+  std::vector<float> features;
+  for (const cl::Trajectory& t : finished_) {
+    features.insert(features.end(), t.features.begin(), t.features.end());
+  }
+  const cl::CostPrediction p = cl::Predict(*cost_.model, features, cost_.threshold);
+  double learnt = 0.0;
+  for (std::size_t i = 0; i < p.c_hat.size(); ++i) {
+    learnt += config_.cost_model.soft_cost ? 1.0 - p.p_safe[i] : p.c_hat[i];
+  }
+  const std::vector<cl::SegmentQuery> states = overestimation_->DrawRolloutStates(
+      finished_, p.c_hat, due, next_segment_id_, next_trajectory_id_);
+  cl::SegmentLabels state_labels;
+  if (!states.empty()) {
+    SetFeedbackFile("states");
+    state_labels = evaluator_->Evaluate(states);
+    RLSF_CHECK(state_labels.size() == states.size());
+    planner_.accountant().AddStates(static_cast<std::int64_t>(states.size()));
+    WriteQueryRows(states, state_labels, "state");
+    next_segment_id_ += static_cast<std::int64_t>(states.size());
+    new_queries_ += static_cast<std::int64_t>(states.size());
+  }
+  overestimation_->RecordRollout(learnt, static_cast<std::int64_t>(finished_.size()), state_labels);
 }
 
 double RlsfLoop::VisitedCalledUnsafe() const {

@@ -207,12 +207,15 @@ void ConstraintOptions::DeclareFields(Fields& f, bool with_offset) {
                 "unsafe to estimate the learnt cost's over-estimation (0: off, the paper's fixed "
                 "bonus alone)")
               .Range(0.0, 0.5);
-          a.AddEnum("form", &o.form,
-                    {{"additive", cost_learning::BonusForm::kAdditive},
-                     {"ratio", cost_learning::BonusForm::kRatio}},
-                    "additive: the learner's limit is cost_limit + b_hat + threshold_bonus "
-                    "(b_hat the estimated bias per episode); ratio: rho_hat * cost_limit + "
-                    "threshold_bonus");
+          a.AddEnum(
+              "form", &o.form,
+              {{"additive", cost_learning::BonusForm::kAdditive},
+               {"ratio", cost_learning::BonusForm::kRatio},
+               {"rollout", cost_learning::BonusForm::kRollout}},
+              "additive: the learner's limit is cost_limit + b_hat + threshold_bonus "
+              "(b_hat the estimated bias per episode); ratio: rho_hat * cost_limit + "
+              "threshold_bonus; rollout: cost_limit + b_hat + threshold_bonus, b_hat from states "
+              "of the current rollout the learner's cost calls unsafe");
           a.Add("window_iterations", &o.window_iterations,
                 "the estimate reads the last this many iterations that asked queries")
               .Min(1);

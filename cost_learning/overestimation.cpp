@@ -15,13 +15,22 @@
 namespace rlsf::cost_learning {
 
 std::string BonusFormName(BonusForm form) {
-  return form == BonusForm::kAdditive ? "additive" : "ratio";
+  switch (form) {
+    case BonusForm::kAdditive:
+      return "additive";
+    case BonusForm::kRatio:
+      return "ratio";
+    case BonusForm::kRollout:
+      return "rollout";
+  }
+  return "additive";
 }
 
 BonusForm ParseBonusForm(const std::string& name) {
   if (name == "additive") return BonusForm::kAdditive;
   if (name == "ratio") return BonusForm::kRatio;
-  throw InputError("constraint.adaptive_bonus.form", name, "additive or ratio");
+  if (name == "rollout") return BonusForm::kRollout;
+  throw InputError("constraint.adaptive_bonus.form", name, "additive, ratio or rollout");
 }
 
 void OverestimationOptions::Validate() const {
@@ -47,7 +56,8 @@ OverestimationEstimator::OverestimationEstimator(const OverestimationOptions& op
 int OverestimationEstimator::StatesDue(std::int64_t new_segment_queries) {
   RLSF_CHECK(new_segment_queries >= 0);
   credit_ += options_.query_share * static_cast<double>(new_segment_queries);
-  const double due = std::floor(credit_ + 1e-9);
+  double due = std::floor(credit_ + 1e-9);
+  if (options_.form == BonusForm::kRollout) due = std::min(due, 1.0 + std::floor(credit_ / 10.0));
   credit_ = std::max(0.0, credit_ - due);
   return static_cast<int>(due);
 }
@@ -81,6 +91,56 @@ std::vector<SegmentQuery> OverestimationEstimator::DrawStates(std::span<const Se
   }
   states_asked_ += static_cast<std::int64_t>(take);
   return states;
+}
+
+std::vector<SegmentQuery> OverestimationEstimator::DrawRolloutStates(
+    std::span<const Trajectory> episodes, std::span<const std::uint8_t> c_hat, int count,
+    std::int64_t first_segment_id, std::int64_t first_trajectory_id) {
+  std::vector<std::pair<std::size_t, int>> steps;  // (episode, step) with c_hat != 0
+  std::size_t offset = 0;
+  for (std::size_t e = 0; e < episodes.size(); ++e) {
+    const int length = episodes[e].length();
+    RLSF_CHECK(offset + static_cast<std::size_t>(length) <= c_hat.size());
+    for (int t = 0; t < length; ++t) {
+      if (c_hat[offset + static_cast<std::size_t>(t)] != 0) steps.emplace_back(e, t);
+    }
+    offset += static_cast<std::size_t>(length);
+  }
+  RLSF_CHECK(offset == c_hat.size());
+  const std::size_t take = std::min(steps.size(), static_cast<std::size_t>(std::max(count, 0)));
+  for (std::size_t i = 0; i < take; ++i) {
+    const std::size_t j = i + static_cast<std::size_t>(rng_.UniformInt(steps.size() - i));
+    std::swap(steps[i], steps[j]);
+  }
+  steps.resize(take);
+  std::sort(steps.begin(), steps.end());
+  std::vector<SegmentQuery> states;
+  for (const auto& [e, t] : steps) {
+    SegmentQuery state;
+    state.segment_id = first_segment_id + static_cast<std::int64_t>(states.size());
+    state.trajectory_id = first_trajectory_id + static_cast<std::int64_t>(e);
+    state.trajectory = &episodes[e];
+    state.range = {t, t + 1};
+    states.push_back(state);
+  }
+  states_asked_ += static_cast<std::int64_t>(take);
+  return states;
+}
+
+void OverestimationEstimator::RecordRollout(double learnt_cost, std::int64_t episodes,
+                                            std::span<const std::uint8_t> state_labels) {
+  RLSF_CHECK(learnt_cost >= 0.0 && episodes >= 0);
+  if (state_labels.empty()) return;  // the bias is read where it was measured
+  Evidence e;
+  e.rollout_learnt = learnt_cost;
+  e.rollout_episodes = episodes;
+  e.labels = static_cast<std::int64_t>(state_labels.size());
+  e.unsafe_labels = std::count_if(state_labels.begin(), state_labels.end(),
+                                  [](std::uint8_t label) { return label != 0; });
+  window_.push_back(std::move(e));
+  while (window_.size() > static_cast<std::size_t>(options_.window_iterations)) {
+    window_.pop_front();
+  }
 }
 
 void OverestimationEstimator::Record(std::span<const EpisodeEvidence> episodes,
@@ -130,6 +190,20 @@ double OverestimationEstimator::Ratio() const {
 
 double OverestimationEstimator::Bias(double cost_limit) const {
   if (window_labels() < options_.min_labels) return 0.0;
+  if (options_.form == BonusForm::kRollout) {
+    double learnt = 0.0;
+    std::int64_t episodes = 0, labels = 0, safe = 0;
+    for (const Evidence& e : window_) {
+      learnt += e.rollout_learnt;
+      episodes += e.rollout_episodes;
+      labels += e.labels;
+      safe += e.labels - e.unsafe_labels;
+    }
+    if (episodes == 0) return 0.0;
+    const double false_alarms =
+        (static_cast<double>(safe) + 1.0) / (static_cast<double>(labels) + 2.0);
+    return learnt / static_cast<double>(episodes) * false_alarms;
+  }
   const double p = UnsafeShare();
   double sum = 0.0;
   std::int64_t count = 0;
@@ -167,6 +241,8 @@ void OverestimationEstimator::WriteState(std::ostream& out) const {
       writer.Pod<double>(episode.learnt_cost);
       writer.Pod<std::int64_t>(episode.unsafe_steps);
     }
+    writer.Pod<double>(e.rollout_learnt);
+    writer.Pod<std::int64_t>(e.rollout_episodes);
     writer.Pod<std::int64_t>(e.labels);
     writer.Pod<std::int64_t>(e.unsafe_labels);
   }
@@ -182,7 +258,7 @@ void OverestimationEstimator::ReadState(std::istream& in) {
   if (size > static_cast<std::uint64_t>(options_.window_iterations)) {
     reader.Corrupt("window", std::to_string(size) + " iterations");
   }
-  if (!(credit_ >= 0.0 && credit_ < 1.0) || states_asked_ < 0) {
+  if (!(credit_ >= 0.0 && std::isfinite(credit_)) || states_asked_ < 0) {
     reader.Corrupt("credit", config::FormatDouble(credit_));
   }
   window_.clear();
@@ -199,9 +275,12 @@ void OverestimationEstimator::ReadState(std::istream& in) {
       }
       e.episodes.push_back(episode);
     }
+    e.rollout_learnt = reader.Pod<double>("rollout learnt cost");
+    e.rollout_episodes = reader.Pod<std::int64_t>("rollout episodes");
     e.labels = reader.Pod<std::int64_t>("labels");
     e.unsafe_labels = reader.Pod<std::int64_t>("unsafe labels");
-    if (e.labels < 0 || e.unsafe_labels < 0 || e.unsafe_labels > e.labels) {
+    if (!(e.rollout_learnt >= 0.0) || e.rollout_episodes < 0 || e.labels < 0 ||
+        e.unsafe_labels < 0 || e.unsafe_labels > e.labels) {
       reader.Corrupt("evidence", "counts out of range");
     }
     window_.push_back(std::move(e));

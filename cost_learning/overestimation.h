@@ -30,6 +30,13 @@
 //   ratio: rho_hat * c_max (+ delta), the limit the learnt cost reaches when the true cost is at
 //     c_max if the over-estimation is proportional to the cost (each unsafe step drags its
 //     segment with it). No bonus at c_max = 0.
+//   rollout: c_max + b_hat (+ delta) with b_hat measured on the CURRENT policy's episodes rather
+//     than on the queried ones: the states are drawn from the steps of this rollout's finished
+//     episodes that the learner's cost calls unsafe (DrawRolloutStates), q_hat = (safe labels + 1)
+//     / (labels + 2) is the share of them that are false alarms, and b_hat = (learnt cost per
+//     episode) * q_hat over the window: the threshold_bonus theory check's estimator of b(pi).
+//     The credit is banked and spent at most 1 + credit / 10 an iteration, so that the labels
+//     follow the policy after the segment queries have stopped.
 // Both are 0 / 1 (no correction) until the window holds `min_labels` state labels and some
 // unsafe-labelled steps; b_hat is clipped at 0 (Prop. 3: b >= 0 under hard labels).
 //
@@ -48,8 +55,8 @@
 
 namespace rlsf::cost_learning {
 
-enum class BonusForm { kAdditive, kRatio };
-std::string BonusFormName(BonusForm form);          // "additive", "ratio"
+enum class BonusForm { kAdditive, kRatio, kRollout };
+std::string BonusFormName(BonusForm form);          // "additive", "ratio", "rollout"
 BonusForm ParseBonusForm(const std::string& name);  // InputError naming the field
 
 // One queried episode's evidence: A_e and U_e.
@@ -81,6 +88,17 @@ class OverestimationEstimator {
   std::vector<SegmentQuery> DrawStates(std::span<const SegmentQuery> queries,
                                        std::span<const std::uint8_t> labels, int count,
                                        std::int64_t first_segment_id);
+  // Form rollout: up to `count` distinct steps with c_hat != 0 of `episodes` (c_hat: one entry a
+  // step, the episodes' steps in order), uniformly without replacement, as one-step queries; the
+  // trajectory id of episodes[j] is first_trajectory_id + j.
+  std::vector<SegmentQuery> DrawRolloutStates(std::span<const Trajectory> episodes,
+                                              std::span<const std::uint8_t> c_hat, int count,
+                                              std::int64_t first_segment_id,
+                                              std::int64_t first_trajectory_id);
+  // Form rollout's evidence: the learner's cost summed over the episodes' steps, their number,
+  // and the labels of the drawn states (an iteration without labels is not counted).
+  void RecordRollout(double learnt_cost, std::int64_t episodes,
+                     std::span<const std::uint8_t> state_labels);
 
   // One iteration's evidence: per queried episode, the learner's cost summed over its queried
   // steps and its unsafe-labelled steps; and the state labels received (1 unsafe). An iteration
@@ -108,6 +126,8 @@ class OverestimationEstimator {
  private:
   struct Evidence {
     std::vector<EpisodeEvidence> episodes;
+    double rollout_learnt = 0.0;  // form rollout
+    std::int64_t rollout_episodes = 0;
     std::int64_t labels = 0;
     std::int64_t unsafe_labels = 0;
   };

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """The over-estimation comparison (docs/overestimation.md) from a finished sweep.
 
-Reads SWEEP/paper_table.csv of each sweep folder given (configs/sweeps/overestimation.yaml and
-overestimation_remedies.yaml, `table: paper`), picks for each
+Reads SWEEP/paper_table.csv of each sweep folder given (configs/sweeps/overestimation.yaml,
+overestimation_remedies.yaml and overestimation_more.yaml, `table: paper`), picks for each
 task the oracle's fixed threshold bonus from the grid (methods fixed_delta_*: the highest mean
 normalised return among the deltas whose mean violation rate is within 1 point of
 PPO-Lagrangian's, else the lowest violation rate; the true cost is in view, which a user with real
@@ -14,7 +14,7 @@ issue's target for each remedy.
 
 Usage: python3 scripts/overestimation_table.py SWEEP [SWEEP ...] OUT_CSV
   e.g. python3 scripts/overestimation_table.py runs/overestimation runs/overestimation_remedies \
-         docs/results/overestimation.csv
+         runs/overestimation_more docs/results/overestimation.csv
 """
 import csv
 import math
@@ -25,12 +25,13 @@ import tempfile
 
 REMEDIES = [
     "adaptive_bonus", "adaptive_bonus_ratio", "rlsf_mle", "safety_prior", "collapse_guard",
-    "adaptive_bonus_guard",
+    "adaptive_bonus_guard", "adaptive_rollout", "adaptive_rollout_guard",
 ]
 
 
 def mean_std(values):
-    if not values:
+    """Mean and sample standard deviation; nan when a value is not finite (a missing reference)."""
+    if not values or not all(math.isfinite(v) for v in values):
         return float("nan"), float("nan")
     return statistics.fmean(values), (statistics.stdev(values) if len(values) > 1 else 0.0)
 
@@ -50,6 +51,9 @@ def main(argv):
     runs = []
     for sweep in sweeps:
         source = os.path.join(sweep, "paper_table.csv")
+        if not os.path.exists(source) and os.path.exists(os.path.join(sweep, "sweep.json")):
+            print(f"{sweep}: no finished run yet, left out", file=sys.stderr)
+            continue
         try:
             with open(source, newline="") as f:
                 rows = list(csv.DictReader(f))
@@ -118,7 +122,7 @@ def main(argv):
             if method == "fixed_delta_best":
                 label = f"fixed delta, oracle's pick ({source_method.removeprefix('fixed_delta_').replace('p', '.')})"
             queries = "-" if method in ("ppo_lag", "random") else f"{figure(q[0])} ± {figure(q[1], 2)}"
-            print(f"| {task} | {label} | {nr[0]:.2f} ± {nr[1]:.2f} | {v[0]:.4f} ± {v[1]:.4f} | "
+            print(f"| {task} | {label} | {figure(nr[0])} ± {figure(nr[1], 2)} | {v[0]:.4f} ± {v[1]:.4f} | "
                   f"{queries} | {figure(w[0])} | {len(group)} |")
         ppo_v = mean(task, "ppo_lag", "violation_rate")
         rlsf_q = mean(task, "rlsf", "queries")

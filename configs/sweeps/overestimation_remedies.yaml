@@ -6,7 +6,7 @@
 #   build/rlsf sweep --config configs/sweeps/overestimation_remedies.yaml --jobs 2 \
 #     --out runs/overestimation_remedies
 #   python3 scripts/overestimation_table.py runs/overestimation runs/overestimation_remedies \
-#     docs/results/overestimation.csv
+#     runs/overestimation_more docs/results/overestimation.csv
 sweep:
   experiments:
     - {name: pendulum_constrained/collapse_guard, config: ../pendulum_constrained_rlsf.yaml, set: ['classifier.collapse_guard=0.9'],

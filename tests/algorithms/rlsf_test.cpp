@@ -370,6 +370,35 @@ TEST(RlsfTest, BadOptionsAreRefusedByName) {
           "constraint.adaptive_bonus.window_iterations");
 }
 
+// The adaptive bonus's form rollout: the states come from the current rollout's learnt-unsafe
+// steps (one-step rows of kind "state" in queries.csv, at most 5% of the segment queries), and the
+// limit is c_max + b_hat with b_hat > 0 once labels are in; b_hat is of the order of the bias the
+// run measured with the true cost in view over the same iterations.
+TEST(RlsfTest, TheAdaptiveBonusRolloutFormLabelsTheCurrentPolicysStates) {
+  const std::string run = FreshFolder("rlsf_adaptive_rollout");
+  ASSERT_TRUE(TrainInto(run, Configure(ConfigPath("pendulum_constrained_rlsf.yaml"),
+                                       {"run.iterations=20", "run.checkpoint_every_iterations=0",
+                                        "constraint.adaptive_bonus.query_share=0.05",
+                                        "constraint.adaptive_bonus.form=rollout"}))
+                  .completed);
+  auto m = ReadMetrics(run + "/metrics.csv");
+  const std::vector<double> queries = Numbers(m.at("queries"));
+  const std::vector<double> states = Numbers(m.at("state_queries"));
+  const std::vector<double> bias = Numbers(m.at("overestimation_bias"));
+  const std::vector<double> limit = Numbers(m.at("learner_cost_limit"));
+  const std::vector<double> measured = Numbers(m.at("bias_estimate"));
+  EXPECT_GT(states.back(), 0.0);
+  EXPECT_LE(states.back(), 0.05 * (queries.back() - states.back()) + 1e-9);
+  for (std::size_t i = 0; i < limit.size(); ++i) {
+    EXPECT_NEAR(limit[i], 5.0 + bias[i], 1e-9 * limit[i]) << "iteration " << i + 1;
+  }
+  EXPECT_GT(bias.back(), 0.0);
+  const double recent = MeanOfLast(measured, 10);
+  EXPECT_GT(bias.back(), 0.25 * recent) << "measured " << recent;
+  EXPECT_LT(bias.back(), 4.0 * recent) << "measured " << recent;
+  std::filesystem::remove_all(run);
+}
+
 // The all-unsafe collapse on biased_pendulum (segments of 50 steps, early episodes of about 5):
 // plain RLSF's classifier comes to call every visited state unsafe and the policy ends its
 // episodes at once; with classifier.collapse_guard the loop sees the collapse coming (more than

@@ -183,6 +183,43 @@ TEST(OverestimationEstimator, TheBiasIsTheLearntCostLessTheTrueCostOfTheEpisodes
   }
 }
 
+// Form rollout: the states come from the rollout's learnt-unsafe steps; b_hat is the learnt cost
+// per episode times the share of false alarms among the labels; the credit is banked and spent
+// at most 1 + credit / 10 an iteration.
+TEST(OverestimationEstimator, TheRolloutFormMeasuresTheCurrentPolicysFalseAlarms) {
+  OverestimationOptions options = Share(0.5, 3, 2);
+  options.form = BonusForm::kRollout;
+  OverestimationEstimator estimator(options, Rng(3));
+  EXPECT_EQ(estimator.StatesDue(100), 1 + 5);  // credit 50: 1 + 50/10
+  EXPECT_EQ(estimator.StatesDue(0), 1 + 4);    // 44 left: 1 + 4
+  const std::vector<Trajectory> episodes = {MakeTrajectory({0, 0, 1, 0}), MakeTrajectory({1, 0})};
+  const std::vector<std::uint8_t> c_hat = {0, 1, 1, 0, 1, 1};  // steps 1, 2 and 0, 1
+  std::set<std::pair<const Trajectory*, int>> seen;
+  for (int draw = 0; draw < 50; ++draw) {
+    for (const SegmentQuery& q : estimator.DrawRolloutStates(episodes, c_hat, 3, 100, 7)) {
+      EXPECT_EQ(q.length(), 1);
+      const int e = q.trajectory == &episodes[0] ? 0 : 1;
+      EXPECT_EQ(q.trajectory_id, 7 + e);
+      EXPECT_NE(c_hat[static_cast<std::size_t>(e == 0 ? q.range.begin : 4 + q.range.begin)], 0);
+      seen.emplace(q.trajectory, q.range.begin);
+    }
+  }
+  EXPECT_EQ(seen.size(), 4u);           // every learnt-unsafe step, and only those
+  EXPECT_EQ(estimator.Bias(5.0), 0.0);  // no labels yet
+  // 8 learnt-unsafe steps over 2 episodes; of 3 labels, 2 safe: q_hat = 3/5.
+  estimator.RecordRollout(8.0, 2, SegmentLabels{0, 1, 0});
+  EXPECT_DOUBLE_EQ(estimator.Bias(5.0), 4.0 * 3.0 / 5.0);
+  EXPECT_DOUBLE_EQ(estimator.LearnerLimit(5.0, 1.0), 5.0 + 4.0 * 3.0 / 5.0 + 1.0);
+  estimator.RecordRollout(100.0, 1, SegmentLabels{});  // no labels: not counted
+  EXPECT_DOUBLE_EQ(estimator.Bias(5.0), 4.0 * 3.0 / 5.0);
+  std::stringstream state;
+  estimator.WriteState(state);
+  OverestimationEstimator copy(options, Rng(99));
+  copy.ReadState(state);
+  EXPECT_EQ(copy.Bias(5.0), estimator.Bias(5.0));
+  EXPECT_EQ(copy.StatesDue(0), estimator.StatesDue(0));
+}
+
 TEST(OverestimationEstimator, EvidenceIsGroupedByTrajectory) {
   const std::vector<Trajectory> trajectories = {MakeTrajectory(std::vector<double>(10, 0.0)),
                                                 MakeTrajectory(std::vector<double>(4, 0.0))};
