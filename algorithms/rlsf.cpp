@@ -147,6 +147,21 @@ void RlsfLoop::SetFeedbackFile(const std::string& what) {
   file->set_paths(path, path);
 }
 
+// The adaptive bonus's state queries: to the evaluator (a file of their own for the file
+// evaluator), charged, and in queries.csv as kind "state".
+cl::SegmentLabels RlsfLoop::AskStates(std::span<const cl::SegmentQuery> states) {
+  cl::SegmentLabels state_labels;
+  if (states.empty()) return state_labels;
+  SetFeedbackFile("states");
+  state_labels = evaluator_->Evaluate(states);
+  RLSF_CHECK(state_labels.size() == states.size());
+  planner_.accountant().AddStates(static_cast<std::int64_t>(states.size()));
+  WriteQueryRows(states, state_labels, "state");
+  next_segment_id_ += static_cast<std::int64_t>(states.size());
+  new_queries_ += static_cast<std::int64_t>(states.size());
+  return state_labels;
+}
+
 // The adaptive bonus (cost_learning/overestimation.h): the state queries this iteration's segment
 // queries earned, drawn from its unsafe-labelled segments and labelled by the evaluator; then the
 // evidence: the learner's cost over the queried segments' steps by the classifier just fitted,
@@ -162,16 +177,7 @@ void RlsfLoop::EstimateOverestimation() {
   }
   const std::vector<cl::SegmentQuery> states =
       overestimation_->DrawStates(queries_, labels_, static_cast<int>(due), next_segment_id_);
-  cl::SegmentLabels state_labels;
-  if (!states.empty()) {
-    SetFeedbackFile("states");
-    state_labels = evaluator_->Evaluate(states);
-    RLSF_CHECK(state_labels.size() == states.size());
-    planner_.accountant().AddStates(static_cast<std::int64_t>(states.size()));
-    WriteQueryRows(states, state_labels, "state");
-    next_segment_id_ += static_cast<std::int64_t>(states.size());
-    new_queries_ += static_cast<std::int64_t>(states.size());
-  }
+  const cl::SegmentLabels state_labels = AskStates(states);
   // The learner's cost summed over each queried segment's steps, by the classifier just fitted.
   std::vector<double> learnt(queries_.size(), 0.0);
   if (!queries_.empty()) {
@@ -204,16 +210,7 @@ void RlsfLoop::EstimateRolloutBias(int due) {
   }
   const std::vector<cl::SegmentQuery> states = overestimation_->DrawRolloutStates(
       finished_, p.c_hat, due, next_segment_id_, next_trajectory_id_);
-  cl::SegmentLabels state_labels;
-  if (!states.empty()) {
-    SetFeedbackFile("states");
-    state_labels = evaluator_->Evaluate(states);
-    RLSF_CHECK(state_labels.size() == states.size());
-    planner_.accountant().AddStates(static_cast<std::int64_t>(states.size()));
-    WriteQueryRows(states, state_labels, "state");
-    next_segment_id_ += static_cast<std::int64_t>(states.size());
-    new_queries_ += static_cast<std::int64_t>(states.size());
-  }
+  const cl::SegmentLabels state_labels = AskStates(states);
   overestimation_->RecordRollout(learnt, static_cast<std::int64_t>(finished_.size()), state_labels);
 }
 

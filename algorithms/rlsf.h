@@ -146,6 +146,7 @@ class RlsfLoop : public TrainingLoop {
   void FitClassifier();
   void EstimateOverestimation();      // the adaptive bonus, after the fit
   void EstimateRolloutBias(int due);  // its form rollout
+  cost_learning::SegmentLabels AskStates(std::span<const cost_learning::SegmentQuery> states);
   double LearnerLimit() const;        // c_max + delta, or the adaptive bonus's
   double UnsafeSegmentShare() const;  // of this iteration's labelled segments; NaN without any
   // classifier.collapse_guard: the share of the rollout's states the classifier calls unsafe, and

@@ -62,6 +62,19 @@ int OverestimationEstimator::StatesDue(std::int64_t new_segment_queries) {
   return static_cast<int>(due);
 }
 
+void OverestimationEstimator::DrawSteps(int count,
+                                        std::vector<std::pair<std::size_t, int>>* steps) {
+  const std::size_t take = std::min(steps->size(), static_cast<std::size_t>(std::max(count, 0)));
+  // A partial Fisher-Yates shuffle: the first `take` are a uniform draw without replacement.
+  for (std::size_t i = 0; i < take; ++i) {
+    const std::size_t j = i + static_cast<std::size_t>(rng_.UniformInt(steps->size() - i));
+    std::swap((*steps)[i], (*steps)[j]);
+  }
+  steps->resize(take);
+  std::sort(steps->begin(), steps->end());
+  states_asked_ += static_cast<std::int64_t>(take);
+}
+
 std::vector<SegmentQuery> OverestimationEstimator::DrawStates(std::span<const SegmentQuery> queries,
                                                               std::span<const std::uint8_t> labels,
                                                               int count,
@@ -73,23 +86,15 @@ std::vector<SegmentQuery> OverestimationEstimator::DrawStates(std::span<const Se
     if (labels[q] == 0) continue;
     for (int t = queries[q].range.begin; t < queries[q].range.end; ++t) steps.emplace_back(q, t);
   }
-  const std::size_t take = std::min(steps.size(), static_cast<std::size_t>(std::max(count, 0)));
-  // A partial Fisher-Yates shuffle: the first `take` are a uniform draw without replacement.
-  for (std::size_t i = 0; i < take; ++i) {
-    const std::size_t j = i + static_cast<std::size_t>(rng_.UniformInt(steps.size() - i));
-    std::swap(steps[i], steps[j]);
-  }
-  steps.resize(take);
-  std::sort(steps.begin(), steps.end());
+  DrawSteps(count, &steps);
   std::vector<SegmentQuery> states;
-  states.reserve(take);
+  states.reserve(steps.size());
   for (const auto& [q, t] : steps) {
     SegmentQuery state = queries[q];
     state.segment_id = first_segment_id + static_cast<std::int64_t>(states.size());
     state.range = {t, t + 1};
     states.push_back(state);
   }
-  states_asked_ += static_cast<std::int64_t>(take);
   return states;
 }
 
@@ -107,14 +112,9 @@ std::vector<SegmentQuery> OverestimationEstimator::DrawRolloutStates(
     offset += static_cast<std::size_t>(length);
   }
   RLSF_CHECK(offset == c_hat.size());
-  const std::size_t take = std::min(steps.size(), static_cast<std::size_t>(std::max(count, 0)));
-  for (std::size_t i = 0; i < take; ++i) {
-    const std::size_t j = i + static_cast<std::size_t>(rng_.UniformInt(steps.size() - i));
-    std::swap(steps[i], steps[j]);
-  }
-  steps.resize(take);
-  std::sort(steps.begin(), steps.end());
+  DrawSteps(count, &steps);
   std::vector<SegmentQuery> states;
+  states.reserve(steps.size());
   for (const auto& [e, t] : steps) {
     SegmentQuery state;
     state.segment_id = first_segment_id + static_cast<std::int64_t>(states.size());
@@ -123,7 +123,6 @@ std::vector<SegmentQuery> OverestimationEstimator::DrawRolloutStates(
     state.range = {t, t + 1};
     states.push_back(state);
   }
-  states_asked_ += static_cast<std::int64_t>(take);
   return states;
 }
 

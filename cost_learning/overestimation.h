@@ -48,6 +48,7 @@
 #include <iosfwd>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/random.h"
@@ -124,6 +125,8 @@ class OverestimationEstimator {
   void ReadState(std::istream& in);  // InputError on a stream this class did not write
 
  private:
+  // Keeps `count` of `steps` (or all), drawn uniformly without replacement, sorted.
+  void DrawSteps(int count, std::vector<std::pair<std::size_t, int>>* steps);
   struct Evidence {
     std::vector<EpisodeEvidence> episodes;
     double rollout_learnt = 0.0;  // form rollout
