@@ -126,6 +126,16 @@ std::vector<SegmentQuery> OverestimationEstimator::DrawRolloutStates(
   return states;
 }
 
+void OverestimationEstimator::Push(Evidence evidence, std::span<const std::uint8_t> state_labels) {
+  evidence.labels = static_cast<std::int64_t>(state_labels.size());
+  evidence.unsafe_labels = std::count_if(state_labels.begin(), state_labels.end(),
+                                         [](std::uint8_t label) { return label != 0; });
+  window_.push_back(std::move(evidence));
+  while (window_.size() > static_cast<std::size_t>(options_.window_iterations)) {
+    window_.pop_front();
+  }
+}
+
 void OverestimationEstimator::RecordRollout(double learnt_cost, std::int64_t episodes,
                                             std::span<const std::uint8_t> state_labels) {
   RLSF_CHECK(learnt_cost >= 0.0 && episodes >= 0);
@@ -133,13 +143,7 @@ void OverestimationEstimator::RecordRollout(double learnt_cost, std::int64_t epi
   Evidence e;
   e.rollout_learnt = learnt_cost;
   e.rollout_episodes = episodes;
-  e.labels = static_cast<std::int64_t>(state_labels.size());
-  e.unsafe_labels = std::count_if(state_labels.begin(), state_labels.end(),
-                                  [](std::uint8_t label) { return label != 0; });
-  window_.push_back(std::move(e));
-  while (window_.size() > static_cast<std::size_t>(options_.window_iterations)) {
-    window_.pop_front();
-  }
+  Push(std::move(e), state_labels);
 }
 
 void OverestimationEstimator::Record(std::span<const EpisodeEvidence> episodes,
@@ -150,13 +154,7 @@ void OverestimationEstimator::Record(std::span<const EpisodeEvidence> episodes,
     RLSF_CHECK(episode.learnt_cost >= 0.0 && episode.unsafe_steps >= 0);
     e.episodes.push_back(episode);
   }
-  e.labels = static_cast<std::int64_t>(state_labels.size());
-  e.unsafe_labels = std::count_if(state_labels.begin(), state_labels.end(),
-                                  [](std::uint8_t label) { return label != 0; });
-  window_.push_back(std::move(e));
-  while (window_.size() > static_cast<std::size_t>(options_.window_iterations)) {
-    window_.pop_front();
-  }
+  Push(std::move(e), state_labels);
 }
 
 std::int64_t OverestimationEstimator::window_labels() const {

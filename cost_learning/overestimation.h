@@ -139,6 +139,7 @@ class OverestimationEstimator {
   double credit_ = 0.0;
   std::int64_t states_asked_ = 0;
   std::deque<Evidence> window_;
+  void Push(Evidence evidence, std::span<const std::uint8_t> state_labels);  // into the window
 };
 
 // The evidence for Record: the queries grouped by trajectory (in order of first appearance), with
