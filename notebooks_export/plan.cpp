@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <numeric>
 
@@ -29,12 +30,24 @@ std::string CellText(const std::vector<std::string>& keys, const std::vector<std
   return JoinNames(parts);
 }
 
+// A run's label: its folder's name, or for a sweep's `.../<cell>/seed_N` folder the cell's (the
+// folder names the seed, which the group's label counts).
+std::string RunLabel(const RunData& run) {
+  const std::filesystem::path path(run.path);
+  const std::string name = run.name;
+  const bool seed_folder = name.rfind("seed_", 0) == 0 && name.size() > 5 &&
+                           std::all_of(name.begin() + 5, name.end(), ::isdigit);
+  if (!seed_folder || !path.has_parent_path()) return name;
+  const std::string parent = path.parent_path().filename().string();
+  return parent.empty() || parent == "." || parent == ".." ? name : parent;
+}
+
 std::vector<RunGroup> GroupPlainRuns(const std::vector<RunData>& runs) {
   std::vector<RunGroup> groups;
   std::map<std::string, std::size_t> index;  // identity without seed -> group
   for (const RunData& run : runs) {
     const auto [it, added] = index.emplace(run.config.identity_without_seed, groups.size());
-    if (added) groups.push_back(RunGroup{run.name, {}});
+    if (added) groups.push_back(RunGroup{RunLabel(run), {}});
     groups[it->second].runs.push_back(&run);
   }
   for (RunGroup& group : groups) {

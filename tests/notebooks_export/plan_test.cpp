@@ -61,6 +61,30 @@ TEST(Plan, RunsThatDifferOnlyInTheSeedAreOneLine) {
   EXPECT_TRUE(plan.notes.empty());
 }
 
+// A sweep's run folders are named seed_N: a line takes its cell folder's name instead.
+TEST(Plan, SeedFoldersAreLabelledByTheirCell) {
+  TempFolder temp;
+  FakeRun a1, a2, b;
+  a2.seed = 2;
+  b.cost_limit = 3.0;
+  WriteRun(temp.path() / "sweep/surrogate/seed_1", a1);
+  WriteRun(temp.path() / "sweep/surrogate/seed_2", a2);
+  WriteRun(temp.path() / "sweep/mle/seed_1", b);
+  WriteRun(temp.path() / "seed_x", b);  // not a seed folder: its own name
+  std::vector<RunData> runs;
+  for (const char* name :
+       {"sweep/surrogate/seed_1", "sweep/surrogate/seed_2", "sweep/mle/seed_1"}) {
+    runs.push_back(ReadRun(temp / name));
+  }
+  const Plan plan = MakePlan(std::move(runs), {});
+  ASSERT_EQ(plan.groups.size(), 2u);
+  EXPECT_EQ(plan.groups[0].label, "surrogate (2 seeds)");
+  EXPECT_EQ(plan.groups[1].label, "mle");
+  std::vector<RunData> other;
+  other.push_back(ReadRun(temp / "seed_x"));
+  EXPECT_EQ(MakePlan(std::move(other), {}).groups[0].label, "seed_x");
+}
+
 TEST(Plan, RlsfRunsHaveEveryPanel) {
   TempFolder temp;
   FakeRun rlsf;
