@@ -134,9 +134,11 @@ int Train(const TrainFlags& flags) {
   if (flags.out.empty()) throw InputError("--out", "missing", "the run's folder");
 
   std::optional<RunDirectory> run_dir;
+  std::optional<RunLock> lock;  // one writer per run folder, for the whole training
   ConfiguredTrainer trainer;
   if (flags.resume) {
     run_dir = RunDirectory::OpenExisting(flags.out, "--out");
+    lock = RunLock::Acquire(flags.out, "--out");  // before anything is read to resume from
     config::Source stored;
     stored.AddYamlFile(run_dir->config_path());
     const ConfiguredTrainer as_stored = algorithms::ConfigureTrainer(stored);
@@ -163,7 +165,10 @@ int Train(const TrainFlags& flags) {
   }
   // The loop is built before anything is written: a bad option leaves no folder behind.
   std::unique_ptr<algorithms::TrainingLoop> loop = trainer.trainer->MakeLoop();
-  if (!flags.resume) run_dir = RunDirectory::CreateNew(flags.out, "--out");
+  if (!flags.resume) {
+    run_dir = RunDirectory::CreateNew(flags.out, "--out");
+    lock = RunLock::Acquire(flags.out, "--out");
+  }
   run_dir->WriteConfig(trainer.ResolvedYaml());
 
   algorithms::SessionOptions session;

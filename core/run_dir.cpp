@@ -1,9 +1,15 @@
 #include "core/run_dir.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <sstream>
 
@@ -200,6 +206,52 @@ void MetricsLog::Append(const MetricsRow& row) {
   ++rows_;
 }
 
+// ---- RunLock.
+
+RunLock RunLock::Acquire(const std::string& run_path, const std::string& field) {
+  const std::string path = run_path + "/" + kFileName;
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    throw InputError(
+        field, run_path,
+        "a run folder whose lock file can be opened (" + path + ": " + std::strerror(errno) + ")");
+  }
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int error = errno;
+    char holder[32] = {};
+    const ssize_t n = ::pread(fd, holder, sizeof(holder) - 1, 0);
+    ::close(fd);
+    std::string pid = n > 0 ? std::string(holder, static_cast<std::size_t>(n)) : "unknown";
+    while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+    if (error == EWOULDBLOCK) {
+      throw InputError(field, run_path,
+                       "a run folder no other process is writing (process " + pid +
+                           " holds it; wait for it to end or stop it)");
+    }
+    throw InputError(field, run_path,
+                     std::string("a lockable run folder (") + std::strerror(error) + ")");
+  }
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(fd, 0) != 0 ||
+      ::pwrite(fd, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
+    ::close(fd);
+    throw InputError(field, run_path, "a run folder whose lock file can be written");
+  }
+  return RunLock(fd);
+}
+
+RunLock& RunLock::operator=(RunLock&& other) noexcept {
+  if (this != &other) {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = std::exchange(other.fd_, -1);
+  }
+  return *this;
+}
+
+RunLock::~RunLock() {
+  if (fd_ >= 0) ::close(fd_);  // closing the descriptor releases the flock
+}
+
 // ---- RunDirectory.
 
 RunDirectory RunDirectory::CreateNew(const std::string& path, const std::string& field) {
@@ -209,7 +261,12 @@ RunDirectory RunDirectory::CreateNew(const std::string& path, const std::string&
     if (!fs::is_directory(path, error)) {
       throw InputError(field, path, "a path that does not exist yet (it is a file)");
     }
-    if (!fs::is_empty(path, error)) {
+    // Empty but for the lock file of a run that died before writing anything.
+    bool empty = true;
+    for (const auto& entry : fs::directory_iterator(path, error)) {
+      if (entry.path().filename() != RunLock::kFileName) empty = false;
+    }
+    if (!empty) {
       throw InputError(field, path,
                        "a folder that does not exist yet; it holds a run already: add --resume to "
                        "continue it, or choose another --out (nothing was overwritten)");

@@ -11,6 +11,7 @@
 // file and a rename; a crash loses at most the metrics row being written. A new run refuses a
 // path that already holds anything (never overwrites a run); resuming truncates metrics.csv back
 // to the rows of the checkpoint it resumes from, so the rows after it are written once again.
+// A training holds the folder's RunLock: a second writer is refused while the first runs.
 
 #include <cstdint>
 #include <fstream>
@@ -121,6 +122,26 @@ class RunDirectory {
  private:
   explicit RunDirectory(std::string path) : path_(std::move(path)) {}
   std::string path_;
+};
+
+// One writer per run folder: an exclusive OS lock (flock) on `<run>/.lock`, held while the object
+// lives and released by the kernel when the process dies (a kill -9 leaves no stale lock). The
+// file holds the holder's process id, for the error a second writer gets.
+class RunLock {
+ public:
+  static constexpr const char* kFileName = ".lock";
+  // InputError naming `field` and the holder's process id when another process holds the lock,
+  // or when the lock file cannot be opened.
+  static RunLock Acquire(const std::string& run_path, const std::string& field = "--out");
+  RunLock(RunLock&& other) noexcept : fd_(std::exchange(other.fd_, -1)) {}
+  RunLock& operator=(RunLock&& other) noexcept;
+  RunLock(const RunLock&) = delete;
+  RunLock& operator=(const RunLock&) = delete;
+  ~RunLock();
+
+ private:
+  explicit RunLock(int fd) : fd_(fd) {}
+  int fd_ = -1;
 };
 
 // The whole content of a text file; InputError when it cannot be read.

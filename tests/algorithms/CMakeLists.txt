@@ -29,6 +29,10 @@ if(TARGET rlsf)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/file_feedback_cli_test.sh $<TARGET_FILE:rlsf>
                    ${PROJECT_SOURCE_DIR})
   set_tests_properties(algorithms_file_feedback_cli PROPERTIES TIMEOUT 120)
+  add_test(NAME algorithms_run_lock_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_lock_cli_test.sh $<TARGET_FILE:rlsf>
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(algorithms_run_lock_cli PROPERTIES TIMEOUT 120)
 endif()
 
 # RLSF through the command line on point_circle (MuJoCo): metrics, queries.csv, eval, cost-map.

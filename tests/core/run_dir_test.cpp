@@ -1,6 +1,7 @@
 #include "core/run_dir.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -48,6 +49,33 @@ TEST(RunDirectoryTest, CreatesLayoutAndRefusesAnExistingRun) {
   fs::remove_all(path);
   fs::remove_all(empty);
   fs::remove(file);
+}
+
+// One writer per run folder: a second lock is refused naming the holder's process id, the lock
+// goes with its holder, and a folder holding only the lock of a run that died counts as empty.
+TEST(RunLockTest, ASecondWriterIsRefusedUntilTheFirstIsGone) {
+  const std::string dir = FreshPath("run_lock");
+  RunDirectory::CreateNew(dir);
+  {
+    const RunLock first = RunLock::Acquire(dir);
+    try {
+      RunLock::Acquire(dir, "--out");
+      ADD_FAILURE() << "a second writer was let in";
+    } catch (const InputError& e) {
+      const std::string message = e.what();
+      EXPECT_NE(message.find("--out"), std::string::npos) << message;
+      EXPECT_NE(message.find("process " + std::to_string(::getpid())), std::string::npos)
+          << message;
+    }
+  }
+  EXPECT_NO_THROW(RunLock::Acquire(dir));  // released with its holder
+  std::filesystem::remove_all(dir);
+  // A folder with only a dead run's lock file is a new run's.
+  std::filesystem::create_directories(dir);
+  { std::ofstream(dir + "/" + RunLock::kFileName) << "12345\n"; }
+  EXPECT_NO_THROW(RunDirectory::CreateNew(dir));
+  std::filesystem::remove_all(dir);
+  EXPECT_THROW(RunLock::Acquire(dir + "/missing/sub"), InputError);
 }
 
 TEST(RunDirectoryTest, CheckpointsAreNumberedAndPruned) {
