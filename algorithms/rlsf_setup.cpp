@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -127,17 +128,21 @@ cl::SavedCostModel LoadLearntCost(const std::string& path) {
       throw InputError("cost_model.load", path + " (no cost_model.bin)", expected);
     return cl::LoadCostModel(file);
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cost_model.load", path + " (cannot be opened)", expected);
   std::string tag;
-  try {
-    BinaryReader peek(in, path);
-    tag = peek.String("tag", 256);
-  } catch (const InputError&) {
-    throw InputError("cost_model.load", path, expected);
+  {
+    std::ifstream peek_file(path, std::ios::binary);
+    if (!peek_file) throw InputError("cost_model.load", path + " (cannot be opened)", expected);
+    try {
+      BinaryReader peek(peek_file, path);
+      tag = peek.String("tag", 256);
+    } catch (const InputError&) {
+      throw InputError("cost_model.load", path, expected);
+    }
   }
   if (tag != "rlsf-checkpoint") return cl::LoadCostModel(path);
+  std::istringstream in(ReadCheckpointBytes(path));  // its checksum verified
   BinaryReader reader(in, "checkpoint " + path);
+  reader.ExpectTag("rlsf-checkpoint");
   reader.Pod<std::uint32_t>("version");
   const std::string algorithm = reader.String("algorithm");
   if (algorithm != "rlsf") {

@@ -2,6 +2,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <sstream>
 
 #include "core/check.h"
 #include "core/error.h"
@@ -11,7 +13,19 @@
 namespace rlsf::algorithms {
 namespace {
 
-constexpr std::uint32_t kCheckpointVersion = 1;
+// 2: the file ends in a checksum trailer (tag "rlsf-checksum", the size of what precedes it, and
+// its FNV-1a); 1 (read still): no trailer.
+constexpr std::uint32_t kCheckpointVersion = 2;
+constexpr const char* kChecksumTag = "rlsf-checksum";
+
+std::string TrailerOf(const std::string& payload) {
+  std::ostringstream out;
+  BinaryWriter writer(out);
+  writer.Tag(kChecksumTag);
+  writer.Pod<std::uint64_t>(payload.size());
+  writer.Pod<std::uint64_t>(Fnv1a64(payload.data(), payload.size()));
+  return out.str();
+}
 
 }  // namespace
 
@@ -23,7 +37,8 @@ bool TrainingLoop::Train(std::int64_t total_iterations, const IterationCallback&
   return true;
 }
 
-void WriteCheckpointFile(const TrainingLoop& loop, double wall_seconds, std::ostream& out) {
+void WriteCheckpointFile(const TrainingLoop& loop, double wall_seconds, std::ostream& file) {
+  std::ostringstream out;  // the payload, then its checksum
   BinaryWriter writer(out);
   writer.Tag("rlsf-checkpoint");
   writer.Pod<std::uint32_t>(kCheckpointVersion);
@@ -32,18 +47,41 @@ void WriteCheckpointFile(const TrainingLoop& loop, double wall_seconds, std::ost
   writer.Pod<double>(wall_seconds);
   loop.WriteCheckpoint(out);
   writer.Tag("end");
+  const std::string payload = out.str();
+  file.write(payload.data(), static_cast<std::streamsize>(payload.size()));
+  const std::string trailer = TrailerOf(payload);
+  file.write(trailer.data(), static_cast<std::streamsize>(trailer.size()));
+}
+
+std::string ReadCheckpointBytes(const std::string& path) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file) throw InputError(path, "cannot be opened", "a checkpoint written by rlsf train");
+  std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  std::istringstream header(bytes);
+  BinaryReader reader(header, "checkpoint " + path);
+  reader.ExpectTag("rlsf-checkpoint");
+  const auto version = reader.Pod<std::uint32_t>("version");
+  if (version == 1) return bytes;  // before the checksum
+  if (version != kCheckpointVersion) {
+    reader.Corrupt("version", std::to_string(version) + " (this build reads 1 and " +
+                                  std::to_string(kCheckpointVersion) + ")");
+  }
+  const std::size_t trailer = TrailerOf("").size();
+  if (bytes.size() < trailer) reader.Corrupt("checksum", "missing (the file is truncated)");
+  const std::string payload = bytes.substr(0, bytes.size() - trailer);
+  if (bytes.compare(payload.size(), trailer, TrailerOf(payload)) != 0) {
+    throw InputError("checkpoint " + path, "a checksum that does not match its content",
+                     "a checkpoint as rlsf train wrote it (this one was changed or truncated "
+                     "since; resume from an earlier one, or delete it)");
+  }
+  return payload;
 }
 
 double ReadCheckpointFile(const std::string& path, TrainingLoop* loop) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot be opened", "a checkpoint written by rlsf train");
+  std::istringstream in(ReadCheckpointBytes(path));
   BinaryReader reader(in, "checkpoint " + path);
   reader.ExpectTag("rlsf-checkpoint");
-  const auto version = reader.Pod<std::uint32_t>("version");
-  if (version != kCheckpointVersion) {
-    reader.Corrupt("version", std::to_string(version) + " (this build reads " +
-                                  std::to_string(kCheckpointVersion) + ")");
-  }
+  reader.Pod<std::uint32_t>("version");  // checked by ReadCheckpointBytes
   const std::string algorithm = reader.String("algorithm");
   if (algorithm != loop->algorithm()) {
     throw InputError(path, "a checkpoint of " + algorithm,

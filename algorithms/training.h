@@ -108,6 +108,9 @@ SessionResult RunTrainingSession(TrainingLoop* loop, const RunDirectory& run_dir
 
 // The checkpoint written by RunTrainingSession: header and loop sections.
 void WriteCheckpointFile(const TrainingLoop& loop, double wall_seconds, std::ostream& out);
+// A checkpoint's bytes once its checksum is verified (the trailer cut off; a version 1 file as it
+// is): InputError naming the file when it is truncated, changed, or of a newer version.
+std::string ReadCheckpointBytes(const std::string& path);
 // Reads a checkpoint file into `loop`; returns its wall_seconds. InputError naming the file on a
 // corrupt file or one of another algorithm.
 double ReadCheckpointFile(const std::string& path, TrainingLoop* loop);

@@ -14,6 +14,18 @@
 
 namespace rlsf {
 
+// FNV-1a (64 bits) of `size` bytes, continuing from `hash`: the checksum of model files and
+// checkpoints.
+inline std::uint64_t Fnv1a64(const void* data, std::size_t size,
+                             std::uint64_t hash = 0xcbf29ce484222325ULL) {
+  const auto* bytes = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < size; ++i) {
+    hash ^= bytes[i];
+    hash *= 0x100000001b3ULL;
+  }
+  return hash;
+}
+
 class BinaryWriter {
  public:
   explicit BinaryWriter(std::ostream& out) : out_(out) {}

@@ -225,5 +225,58 @@ TEST(ResumeTest, CheckpointOfAnotherRunIsRefused) {
   std::filesystem::remove_all(dir);
 }
 
+// A checkpoint proves its integrity: one flipped byte anywhere (every byte of its first and last
+// 256, and 400 spread over the rest) is refused with an error naming the file, and the run's own
+// file still loads; a file of a newer format version is refused naming the version.
+TEST(ResumeTest, AFlippedByteAnywhereInACheckpointIsRefused) {
+  const ConfiguredTrainer trainer =
+      Configure(ConfigPath("pendulum_constrained_rlsf.yaml"),
+                SmallRun({"run.iterations=1", "classifier.steps=5", "env.steps_per_env=64"}));
+  const std::string dir = FreshFolder("flipped_checkpoint");
+  TrainInto(dir, trainer);
+  const std::string path = RunDirectory::OpenExisting(dir).CheckpointPath(1);
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  ASSERT_GT(bytes.size(), 1024u);
+  std::vector<std::size_t> positions;
+  for (std::size_t i = 0; i < 256; ++i) {
+    positions.push_back(i);
+    positions.push_back(bytes.size() - 1 - i);
+  }
+  for (std::size_t k = 0; k < 400; ++k) positions.push_back(256 + k * (bytes.size() - 512) / 400);
+  const std::string flipped = dir + "/flipped.ckpt";
+  int accepted = 0;
+  for (const std::size_t i : positions) {
+    std::string copy = bytes;
+    copy[i] = static_cast<char>(copy[i] ^ 0x5a);
+    std::ofstream(flipped, std::ios::binary | std::ios::trunc) << copy;
+    auto loop = trainer.trainer->MakeLoop();
+    try {
+      ReadCheckpointFile(flipped, loop.get());
+      ++accepted;
+      ADD_FAILURE() << "byte " << i << " of " << bytes.size() << " flipped: accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(flipped), std::string::npos) << e.what();
+    }
+    if (accepted > 3) break;
+  }
+  auto loop = trainer.trainer->MakeLoop();
+  EXPECT_NO_THROW(ReadCheckpointFile(path, loop.get()));
+  // A newer format version (the version follows the 8-byte length and the 15-byte tag).
+  std::string newer = bytes;
+  newer[8 + 15] = 9;
+  std::ofstream(flipped, std::ios::binary | std::ios::trunc) << newer;
+  try {
+    ReadCheckpointFile(flipped, loop.get());
+    ADD_FAILURE() << "a newer version was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("version"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace rlsf::algorithms

@@ -16,12 +16,14 @@ run="$work/run"
   --set run.iterations=200 --set run.checkpoint_every_iterations=1 --set run.progress=lines \
   --set threads=1 >"$work/first.out" 2>&1 &
 first=$!
-# Wait for the first checkpoint (the first writer is then well under way).
+# Wait for the first checkpoint (the first writer is then well under way; older ones are pruned
+# as it goes, so the folder is listed, not a file).
+has_checkpoint() { [ -n "$(ls "$run/checkpoints" 2>/dev/null)" ]; }
 for _ in $(seq 1 300); do
-  ls "$run/checkpoints/"*.ckpt >/dev/null 2>&1 && break
+  has_checkpoint && break
   sleep 0.1
 done
-ls "$run/checkpoints/"*.ckpt >/dev/null 2>&1 || fail "the first training wrote no checkpoint"
+has_checkpoint || fail "the first training wrote no checkpoint"
 before=$(md5sum "$run/config.yaml" | cut -d' ' -f1)
 if "$rlsf" train --resume --out "$run" >"$work/second.out" 2>&1; then
   fail "a second writer was let in: $(cat "$work/second.out")"
