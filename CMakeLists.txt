@@ -15,6 +15,7 @@ option(RLSF_WITH_IPOPT "Ipopt backend (ipopt)" ON)
 option(RLSF_WITH_MUJOCO "MuJoCo 2.2 environments" ON)
 option(RLSF_WITH_BOX2D "Box2D environments" ON)
 option(RLSF_WITH_MPI "MPI sweeps" OFF)
+option(RLSF_WITH_WEB "The labelling page, rlsf label (cpp-httplib)" ON)
 option(RLSF_BUILD_BENCHMARKS "Build bench/ programs" ON)
 option(RLSF_WERROR "Treat warnings in our code as errors" ON)
 option(RLSF_NATIVE "Compile for this machine's CPU (-march=native)" ON)
@@ -58,6 +59,18 @@ rlsf_require(RLSF_WITH_IPOPT Ipopt)
 rlsf_require(RLSF_WITH_MUJOCO MuJoCo)
 rlsf_require(RLSF_WITH_BOX2D box2d CONFIG)
 rlsf_require(RLSF_WITH_MPI MPI COMPONENTS CXX)
+# Debian's libcpp-httplib-dev is a compiled library (libcpp-httplib.so) with a declarations-only
+# httplib.h; its pkg-config file carries the CPPHTTPLIB_*_SUPPORT definitions the library was built
+# with, which must match in our code (they change the classes' layout).
+if(RLSF_WITH_WEB)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(HTTPLIB QUIET IMPORTED_TARGET cpp-httplib)
+  if(NOT HTTPLIB_FOUND)
+    string(REPLACE "%s" "RLSF_WITH_WEB" hint "${rlsf_missing_hint}")
+    message(FATAL_ERROR "RLSF_WITH_WEB is ON but cpp-httplib (libcpp-httplib-dev) was not found: "
+                        "${hint} (then `rlsf label` is not built)")
+  endif()
+endif()
 
 include(RlsfTargets)
 if(BUILD_TESTING)
@@ -70,8 +83,9 @@ if(RLSF_BUILD_BENCHMARKS)
 endif()
 
 # Modules in dependency order: core <- solvers <- cost_learning, policy; envs <- core; algorithms on
-# top; render <- envs; experiments <- algorithms; apps and notebooks_export outermost.
-foreach(module core solvers envs cost_learning policy render algorithms experiments theory_checks notebooks_export apps)
+# top; render <- envs; web (the labelling page) <- cost_learning; experiments <- algorithms; apps and
+# notebooks_export outermost.
+foreach(module core solvers envs cost_learning policy render web algorithms experiments theory_checks notebooks_export apps)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

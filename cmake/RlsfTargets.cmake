@@ -46,6 +46,7 @@ set(rlsf_module_graph
     "theory_checks:cost_learning,solvers,core"
     "render:envs,cost_learning,solvers,core"
     "labelling:render,cost_learning,envs,solvers,core"
+    "web:render,cost_learning,envs,solvers,core"
     "notebooks_export:render,envs,cost_learning,solvers,core")
 
 # The module of library `target` (rlsf_<module>[_...]) into `out`, or "" for none.
@@ -68,7 +69,7 @@ endfunction()
 function(rlsf_check_module_graph)
   set(all_targets "")
   foreach(dir ${PROJECT_SOURCE_DIR} core solvers envs envs/mujoco envs/box2d envs/navigation
-              cost_learning policy algorithms experiments theory_checks render labelling
+              cost_learning policy algorithms experiments theory_checks render labelling web
               notebooks_export)
     if(EXISTS ${PROJECT_SOURCE_DIR}/${dir}/CMakeLists.txt)
       get_property(dir_targets DIRECTORY ${PROJECT_SOURCE_DIR}/${dir} PROPERTY BUILDSYSTEM_TARGETS)

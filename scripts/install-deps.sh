@@ -8,7 +8,7 @@ packages=(
   libeigen3-dev libopenblas-dev
   libceres-dev libnlopt-cxx-dev libnlopt-dev coinor-libipopt-dev
   libmujoco-dev libbox2d-dev libcairo2-dev
-  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libfmt-dev
+  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libfmt-dev libcpp-httplib-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libopenmpi-dev openmpi-bin
   python3-matplotlib python3-ipykernel python3-nbformat jupyter-nbconvert
