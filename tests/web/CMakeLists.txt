@@ -1,0 +1,8 @@
+# The labelling queue (always built) and, with cpp-httplib (RLSF_WITH_WEB), the page's HTTP API
+# through httplib's client on a free port.
+rlsf_add_test(web_label_queue_test SOURCES label_queue_test.cpp DEPS rlsf_web rlsf_cost_learning)
+if(RLSF_WITH_WEB)
+  rlsf_add_test(web_label_server_test SOURCES label_server_test.cpp
+                DEPS rlsf_web_server rlsf_cost_learning PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
+                     Threads::Threads)
+endif()
