@@ -237,6 +237,20 @@ void LabelQueue::ReadQueryFiles() {
   if (segments_.empty()) {
     throw InputError("queue folder", dir_, "query files holding at least one segment");
   }
+  // As the classifier reads the features (float), the shortest decimals that round-trip.
+  fmt::memory_buffer tails;
+  for (const QueueSegment& segment : segments_) {
+    tails.clear();
+    for (int t = 0; t < segment.length(); ++t) {
+      fmt::format_to(std::back_inserter(tails), ",nan");
+      for (int j = 0; j < segment.dimension; ++j) {
+        const float x = static_cast<float>(segment.features[t * segment.dimension + j]);
+        fmt::format_to(std::back_inserter(tails), ",{}", x);
+      }
+      tails.push_back('\n');
+    }
+    feedback_tails_.emplace_back(tails.data(), tails.size());
+  }
 }
 
 void LabelQueue::ReplayLog(std::ostream* warnings) {
@@ -381,19 +395,19 @@ void LabelQueue::WriteDerivedFiles() const {
     out << "segment_id,unsafe,true_cost";
     for (int j = 0; j < dimension; ++j) out << ",x" << j;
     out << "\n";
-    fmt::memory_buffer line;
+    fmt::memory_buffer text;
     for (const auto& [segment, unsafe] : labelled) {
-      for (int t = 0; t < segment->length(); ++t) {
-        line.clear();
-        fmt::format_to(std::back_inserter(line), "{},{},nan", segment->id, unsafe ? 1 : 0);
-        for (int j = 0; j < dimension; ++j) {
-          // As the classifier reads them (float), the shortest decimals that round-trip.
-          const float x = static_cast<float>(segment->features[t * dimension + j]);
-          fmt::format_to(std::back_inserter(line), ",{}", x);
-        }
-        line.push_back('\n');
-        out.write(line.data(), static_cast<std::streamsize>(line.size()));
+      const std::string& tails = feedback_tails_[index_.at(segment->id)];
+      const std::string prefix = fmt::format("{},{}", segment->id, unsafe ? 1 : 0);
+      std::size_t start = 0;
+      text.clear();
+      while (start < tails.size()) {
+        const std::size_t end = tails.find('\n', start) + 1;
+        text.append(prefix);
+        text.append(std::string_view(tails).substr(start, end - start));
+        start = end;
       }
+      out.write(text.data(), static_cast<std::streamsize>(text.size()));
     }
   });
 }

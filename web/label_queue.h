@@ -144,6 +144,9 @@ class LabelQueue {
   std::string log_path_;
   int log_fd_ = -1;
   std::vector<QueueSegment> segments_;
+  // Per segment, its feedback.csv rows without "segment_id,unsafe" (",nan,x0,...\n"), formatted
+  // once: feedback.csv is rewritten after every label.
+  std::vector<std::string> feedback_tails_;
   std::unordered_map<std::int64_t, std::size_t> index_;  // segment id -> position in segments_
   std::vector<LabelEvent> events_;
   std::unordered_map<std::int64_t, std::size_t> event_index_;  // seq -> position in events_
