@@ -29,5 +29,6 @@ void AddTrainCommands(CLI::App& app, Action& action);
 void AddTheoryCommands(CLI::App& app, Action& action);
 void AddExportCommands(CLI::App& app, Action& action);
 void AddSweepCommands(CLI::App& app, Action& action);
+void AddLabelCommands(CLI::App& app, Action& action);
 
 }  // namespace rlsf::apps

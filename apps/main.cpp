@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   rlsf::apps::AddTheoryCommands(app, action);
   rlsf::apps::AddExportCommands(app, action);
   rlsf::apps::AddSweepCommands(app, action);
+  rlsf::apps::AddLabelCommands(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -6,3 +6,10 @@ if(RLSF_WITH_WEB)
                 DEPS rlsf_web_server rlsf_cost_learning PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
                      Threads::Threads)
 endif()
+
+# rlsf label end to end (needs python3 for the HTTP requests and JSON checks).
+if(TARGET rlsf AND RLSF_WITH_WEB)
+  add_test(NAME web_label_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/label_cli_test.sh
+                                      $<TARGET_FILE:rlsf>)
+  set_tests_properties(web_label_cli PROPERTIES TIMEOUT 300)
+endif()
