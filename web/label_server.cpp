@@ -149,6 +149,8 @@ LabelServer::LabelServer(LabelQueue& queue, LabelServerOptions options)
     ::setsockopt(socket, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
   });
   server.set_keep_alive_timeout(2);
+  // Small answers: without TCP_NODELAY each one waits for the client's delayed ACK (40 ms).
+  server.set_tcp_nodelay(true);
 
   server.set_pre_routing_handler(
       [this](const httplib::Request& request, httplib::Response& response) {
