@@ -235,8 +235,15 @@ function tick(now) {
   requestAnimationFrame(tick);
 }
 
+// A key pressed while a label is being saved or the next segment loads is not applied (it was
+// meant for what was on the screen, which is changing): the status line says so.
+function refuseBusy() {
+  if (state.busy) say("not applied: wait until the next segment is shown", true);
+  return state.busy;
+}
+
 async function label_(id, label, advance) {
-  if (state.busy || id === null) return;
+  if (refuseBusy() || id === null) return;
   state.busy = true;
   say("saving…");
   try {
@@ -254,7 +261,7 @@ async function label_(id, label, advance) {
 }
 
 async function undo() {
-  if (state.busy) return;
+  if (refuseBusy()) return;
   state.busy = true;
   try {
     const answer = await api("POST", "/api/undo", { client });

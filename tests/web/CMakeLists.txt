@@ -13,3 +13,12 @@ if(TARGET rlsf AND RLSF_WITH_WEB)
                                       $<TARGET_FILE:rlsf>)
   set_tests_properties(web_label_cli PROPERTIES TIMEOUT 300)
 endif()
+
+# The page's own script under node, against the real server (no browser: a stand-in DOM and
+# canvas; see page_test.js). Skipped when node is not installed.
+find_program(RLSF_NODE_EXECUTABLE NAMES node nodejs)
+if(TARGET rlsf AND RLSF_WITH_WEB AND RLSF_NODE_EXECUTABLE)
+  add_test(NAME web_page_script COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/page_test.sh
+                                        $<TARGET_FILE:rlsf> ${RLSF_NODE_EXECUTABLE})
+  set_tests_properties(web_page_script PROPERTIES TIMEOUT 120)
+endif()
