@@ -450,8 +450,7 @@ std::optional<CurrentLabel> LabelQueue::label(std::int64_t id) const {
   return CurrentOf(id);
 }
 
-QueueProgress LabelQueue::progress() const {
-  std::lock_guard lock(mutex_);
+QueueProgress LabelQueue::ProgressLocked() const {
   QueueProgress progress;
   progress.total = static_cast<int>(segments_.size());
   for (const QueueSegment& segment : segments_) {
@@ -463,6 +462,20 @@ QueueProgress LabelQueue::progress() const {
   }
   progress.labelled = progress.safe + progress.unsafe;
   return progress;
+}
+
+QueueProgress LabelQueue::progress() const {
+  std::lock_guard lock(mutex_);
+  return ProgressLocked();
+}
+
+LabelQueue::Snapshot LabelQueue::snapshot() const {
+  std::lock_guard lock(mutex_);
+  Snapshot snapshot;
+  snapshot.labels.reserve(segments_.size());
+  for (const QueueSegment& segment : segments_) snapshot.labels.push_back(CurrentOf(segment.id));
+  snapshot.progress = ProgressLocked();
+  return snapshot;
 }
 
 std::vector<LabelEvent> LabelQueue::events() const {

@@ -122,6 +122,13 @@ class LabelQueue {
   // The segment's current label; nullopt when it has none. InputError for an unknown id.
   std::optional<CurrentLabel> label(std::int64_t id) const;
   QueueProgress progress() const;
+  // Every segment's current label (in the order of segments()) and the progress, read together
+  // (one lock): a list that agrees with its progress line while other clients label.
+  struct Snapshot {
+    std::vector<std::optional<CurrentLabel>> labels;
+    QueueProgress progress;
+  };
+  Snapshot snapshot() const;
   std::vector<LabelEvent> events() const;  // the log as replayed, oldest first
 
   // Records `label` ("safe", "unsafe" or "skip") for segment `id` from `client` (any string up to
@@ -139,6 +146,7 @@ class LabelQueue {
   void WriteDerivedFiles() const;
   std::string NormalisedClient(std::string_view client) const;
   std::optional<CurrentLabel> CurrentOf(std::int64_t id) const;
+  QueueProgress ProgressLocked() const;
 
   std::string dir_;
   std::string log_path_;

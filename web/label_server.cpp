@@ -207,12 +207,13 @@ LabelServer::LabelServer(LabelQueue& queue, LabelServerOptions options)
   });
 
   server.Get("/api/segments", [this](const httplib::Request&, httplib::Response& response) {
+    const LabelQueue::Snapshot snapshot = queue_.snapshot();
     json segments = json::array();
-    for (const QueueSegment& segment : queue_.segments()) {
-      segments.push_back(SegmentSummaryJson(segment, queue_.label(segment.id)));
+    for (std::size_t i = 0; i < queue_.segments().size(); ++i) {
+      segments.push_back(SegmentSummaryJson(queue_.segments()[i], snapshot.labels[i]));
     }
     Reply(response, 200,
-          json{{"progress", ProgressJson(queue_.progress())}, {"segments", std::move(segments)}});
+          json{{"progress", ProgressJson(snapshot.progress)}, {"segments", std::move(segments)}});
   });
 
   server.Get(R"(/api/segments/(\d{1,15}))",

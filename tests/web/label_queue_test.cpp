@@ -65,6 +65,14 @@ TEST_F(LabelQueueTest, LabelsAreInTheLogWhenTheCallReturnsAndSurviveAReopen) {
     queue.Label(20, "safe", "tab-a");
     queue.Label(13, "skip", "");
     EXPECT_EQ(queue.progress().Text(), "2 of 5 labelled (1 skipped)");
+    // The list and its progress line, read together, in the order of segments().
+    const LabelQueue::Snapshot snapshot = queue.snapshot();
+    ASSERT_EQ(snapshot.labels.size(), 5u);
+    EXPECT_FALSE(snapshot.labels[0].has_value());
+    EXPECT_EQ(snapshot.labels[1]->label, SegmentLabel::kUnsafe);
+    EXPECT_EQ(snapshot.labels[3]->label, SegmentLabel::kSkip);
+    EXPECT_EQ(snapshot.labels[4]->label, SegmentLabel::kSafe);
+    EXPECT_EQ(snapshot.progress.Text(), "2 of 5 labelled (1 skipped)");
   }
   LabelQueue reopened(dir_);
   ASSERT_TRUE(reopened.label(11).has_value());
