@@ -1,4 +1,4 @@
-// rlsf label --queue DIR [--port 8080] [--host 127.0.0.1] [--token T]
+// rlsf label --queue DIR [--port 8080] [--host 127.0.0.1] [--token T] [--model FILE]
 //
 // Serves the labelling page (web/label_server.h) for the segments waiting in DIR: the file
 // evaluator's query files (web/label_queue.h). Each label is in DIR/labels.log (fsync'ed) before
@@ -7,6 +7,9 @@
 // (`rlsf fit-cost --feedback`) follow every label. Prints the URL; SIGINT or SIGTERM stops it
 // cleanly. --port 0 takes any free port. A host other than loopback needs a token: without
 // --token (or RLSF_LABEL_TOKEN) a random one is made and printed in the URL.
+//
+// --model: a cost model file (`rlsf fit-cost --out`, a run's cost_model.bin) reading the queue's
+// features; its P(unsafe) per step is drawn on the page's timeline.
 //
 // Without cpp-httplib (configured with RLSF_WITH_WEB=OFF) the command is there but says so.
 
@@ -28,6 +31,9 @@
 #include <stdexcept>
 #include <thread>
 
+#include "core/error.h"
+#include "cost_learning/cost_model.h"
+#include "cost_learning/model_file.h"
 #include "web/label_queue.h"
 #include "web/label_server.h"
 #endif
@@ -40,11 +46,32 @@ struct LabelFlags {
   std::string host = "127.0.0.1";
   int port = 8080;
   std::string token;
+  std::string model;
 };
 
 #if RLSF_HAVE_WEB
 
 int stop_pipe[2] = {-1, -1};  // written by the signal handler, read by the thread that stops
+
+// P(unsafe) = 1 - p_safe of every state of every segment by the model in `path`.
+void PredictUnsafe(const std::string& path, const web::LabelQueue& queue,
+                   web::LabelServerOptions* options) {
+  cost_learning::SavedCostModel saved = cost_learning::LoadCostModel(path);
+  const int dimension = queue.segments().front().dimension;
+  if (saved.model->input_dim() != dimension) {
+    throw InputError("--model", path,
+                     fmt::format("a cost model reading the queue's {} features (this one reads {})",
+                                 dimension, saved.model->input_dim()));
+  }
+  for (const web::QueueSegment& segment : queue.segments()) {
+    const std::vector<float> features(segment.features.begin(), segment.features.end());
+    const cost_learning::CostPrediction prediction =
+        cost_learning::Predict(*saved.model, features, saved.threshold);
+    std::vector<double>& unsafe = options->unsafe_probability[segment.id];
+    for (const float p_safe : prediction.p_safe) unsafe.push_back(1.0 - p_safe);
+  }
+  options->unsafe_above = 1.0 - saved.threshold;
+}
 
 int Label(const LabelFlags& flags) {
   // SIGINT and SIGTERM write a byte to a pipe (the only thing the handler does, and a safe one in
@@ -76,6 +103,7 @@ int Label(const LabelFlags& flags) {
   options.host = flags.host;
   options.port = flags.port;
   options.token = flags.token;
+  if (!flags.model.empty()) PredictUnsafe(flags.model, queue, &options);
   web::LabelServer server(queue, options);
   server.Bind();
   fmt::print("rlsf label: {} segments in {}, {}\n", queue.segments().size(), flags.queue,
@@ -138,6 +166,9 @@ void AddLabelCommands(CLI::App& app, Action& action) {
                    "Token every request must carry (16 to 128 letters, digits, - or _); "
                    "default: none on loopback, a random one elsewhere")
       ->envname("RLSF_LABEL_TOKEN");
+  label->add_option("--model", flags->model,
+                    "Cost model file (fit-cost --out, a run's cost_model.bin): its P(unsafe) per "
+                    "step on the timeline");
   label->callback([&action, flags] { action = [flags] { return Label(*flags); }; });
 }
 

@@ -202,9 +202,12 @@ function draw() {
   g.lineWidth = 2; g.strokeStyle = "#1565c0"; path(0, t);
   g.fillStyle = "#0d47a1"; g.beginPath(); g.arc(px(xs[t]), py(ys[t]), 6, 0, 2 * Math.PI); g.fill();
   g.fillStyle = "#2e7d32"; g.fillRect(px(xs[0]) - 3, py(ys[0]) - 3, 6, 6);
-  // Right: every feature over time, one row each, scaled to its own range.
+  // Right: every feature over time, one row each, scaled to its own range; below it, with a
+  // model, its P(unsafe) per step (the dashed line: where it calls a state unsafe).
   const left = 2 * pad + w + 20, width = canvas.width - left - pad;
-  const rows = d.dimension, rowHeight = h / rows, n = d.states.length, cell = width / n;
+  const model = d.unsafe_probability;
+  const heat = model ? h * 0.72 : h;
+  const rows = d.dimension, rowHeight = heat / rows, n = d.states.length, cell = width / n;
   for (let j = 0; j < rows; ++j) {
     const lo = d.low[j], hi = d.high[j], range = hi - lo;
     for (let i = 0; i < n; ++i) {
@@ -216,6 +219,21 @@ function draw() {
       g.fillStyle = "#555";
       g.fillText("x" + j, left - 24, pad + (j + 0.5) * rowHeight + 4);
     }
+  }
+  if (model) {
+    const top = pad + heat + 0.06 * h, strip = h - heat - 0.06 * h;
+    const y = p => top + strip - p * strip;
+    g.strokeStyle = "#ccc"; g.lineWidth = 1; g.strokeRect(left, top, width, strip);
+    g.setLineDash([4, 3]); g.strokeStyle = "#e57373";
+    g.beginPath(); g.moveTo(left, y(d.unsafe_above)); g.lineTo(left + width, y(d.unsafe_above));
+    g.stroke(); g.setLineDash([]);
+    g.strokeStyle = "#c62828"; g.lineWidth = 2; g.beginPath();
+    model.forEach((p, i) => {
+      if (i === 0) g.moveTo(left + (i + 0.5) * cell, y(p)); else g.lineTo(left + (i + 0.5) * cell, y(p));
+    });
+    g.stroke();
+    g.fillStyle = "#555";
+    g.fillText("model P(unsafe) " + model[t].toFixed(2), left, top - 3);
   }
   g.strokeStyle = "#000"; g.lineWidth = 2;
   g.beginPath(); g.moveTo(left + (t + 0.5) * cell, pad - 4);

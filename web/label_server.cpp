@@ -235,6 +235,11 @@ LabelServer::LabelServer(LabelQueue& queue, LabelServerOptions options)
                  states.push_back(std::vector<double>(row, row + segment.dimension));
                }
                out["states"] = std::move(states);
+               const auto model = options_.unsafe_probability.find(id);
+               if (model != options_.unsafe_probability.end()) {
+                 out["unsafe_probability"] = model->second;
+                 out["unsafe_above"] = options_.unsafe_above;
+               }
                Reply(response, 200, out);
              });
 

@@ -12,7 +12,8 @@
 //   GET  /api/segments        {"progress": {total, labelled, skipped, safe, unsafe, text},
 //                              "segments": [{id, trajectory, begin, end, length, file,
 //                                            label: "safe"|"unsafe"|"skip"|null, seq, client}]}
-//   GET  /api/segments/ID     one segment with "dimension" and "states": [[x0, ...], ...]
+//   GET  /api/segments/ID     one segment with "dimension" and "states": [[x0, ...], ...], and
+//                             with a model "unsafe_probability": [p, ...] and "unsafe_above"
 //   POST /api/labels          {"segment": ID, "label": "safe"|"unsafe"|"skip", "client": "..."}
 //                             -> {"event": {...}, "segment": {...}, "progress": {...}}, once the
 //                             label is on disk (LabelQueue::Label)
@@ -30,8 +31,11 @@
 //   through a DNS name rebound to 127.0.0.1.
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
+#include <unordered_map>
+#include <vector>
 
 #include "web/label_queue.h"
 
@@ -42,6 +46,11 @@ struct LabelServerOptions {
   int port = 8080;    // 0: any free port (Bind() returns it)
   std::string token;  // empty: none on loopback, a random one elsewhere
   std::size_t max_body_bytes = 64 * 1024;
+  // A classifier's view, drawn on the page's timeline: per segment id, P(unsafe) of each state
+  // (1 - p_safe; computed once by the caller, e.g. `rlsf label --model`); empty: no model. A
+  // state is called unsafe when P(unsafe) > unsafe_above (1 - the model's threshold tau).
+  std::unordered_map<std::int64_t, std::vector<double>> unsafe_probability;
+  double unsafe_above = 0.5;
 };
 
 // 127.0.0.1 (any 127.x.y.z), ::1 and localhost.

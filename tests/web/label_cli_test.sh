@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # rlsf label end to end: the URL on start, labels over HTTP, kill -9 and a restart that keeps
 # them, fit-cost on the queue's feedback.csv, SIGINT stops with status 0, a non-loopback host gets
-# a token (401 without it), and refusals (missing folder, bad port, a queue already served) exit 2
-# naming the field.
+# a token (401 without it), --model's P(unsafe) per step, and refusals (missing folder, bad port,
+# a queue already served, a file that is not a model) exit 2 naming the field.
 # Usage: label_cli_test.sh RLSF_BINARY
 set -euo pipefail
 rlsf=$1
@@ -110,6 +110,15 @@ wait "$pid" || status=$?
 [ "$status" -eq 0 ] || fail "SIGINT: status $status"
 grep -q "stopped, 3 of 3 labelled" "$work/second.out" || fail "stop line: $(cat "$work/second.out")"
 
+# --model: the classifier's P(unsafe) per step comes with each segment.
+start model --model "$work/cost.model"
+answer=$(http GET "$(base "$url")api/segments/0")
+echo "${answer#*$'\n'}" > "$work/segment.json"
+json_check "$work/segment.json" \
+  "len(r['unsafe_probability']) == 3 and all(0 <= p <= 1 for p in r['unsafe_probability']) and 0 < r['unsafe_above'] < 1"
+kill -INT "$pid"
+wait "$pid" || fail "--model: status $?"
+
 # Not loopback: a random token in the URL, 401 without it.
 start open --host 0.0.0.0
 case "$url" in *"?token="*) ;; *) fail "no token in $url" ;; esac
@@ -134,4 +143,5 @@ refused() {
 refused "queue folder" --queue "$work/missing"
 refused "\-\-port" --queue "$queue" --port 70000
 refused "\-\-token" --queue "$queue" --port 0 --token short
+refused "labels.csv" --queue "$queue" --port 0 --model "$queue/labels.csv"
 echo "label_cli_test: ok"

@@ -97,6 +97,17 @@ TEST_F(LabelServerTest, ServesThePageTheListAndTheStatesOfASegment) {
   EXPECT_EQ(segment["states"], json::parse("[[8.5, -8, 8], [9.5, -9, 9]]"));
 }
 
+TEST_F(LabelServerTest, AModelsUnsafeProbabilityComesWithTheSegmentsThatHaveOne) {
+  LabelServerOptions options;
+  options.unsafe_probability[12] = {0.25, 0.875};
+  options.unsafe_above = 0.4;
+  Start(options);
+  const json segment = Get("/api/segments/12");
+  EXPECT_EQ(segment["unsafe_probability"], json::parse("[0.25, 0.875]"));
+  EXPECT_EQ(segment["unsafe_above"], 0.4);
+  EXPECT_FALSE(Get("/api/segments/11").contains("unsafe_probability"));
+}
+
 TEST_F(LabelServerTest, LabelsAndUndoReachTheQueueFiles) {
   Start();
   httplib::Result saved =

@@ -109,6 +109,13 @@ async function main() {
       "Segment " + first.id + " "));
   assert.match(el("progress").textContent, / of \d+ labelled/);
   await waitFor("frames drawn", () => el("canvas").drawn && el("canvas").drawn.calls > 50);
+  assert.notStrictEqual(el("status").className, "error", el("status").textContent);
+  const shown = await api("/api/segments/" + first.id);
+  if (process.argv[3] === "model") {
+    assert.strictEqual(shown.unsafe_probability.length, first.length);
+  } else {
+    assert(!("unsafe_probability" in shown));
+  }
   assert.strictEqual(el("scrub").max, String(first.length - 1));
   if (token) {
     assert(context.requests.length > 0);

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Runs the page's script under node (page_test.js) against `rlsf label` on a free port, once on
-# loopback without a token and once with one; then checks the labels it gave are in labels.csv.
+# Runs the page's script under node (page_test.js) against `rlsf label` on a free port: on loopback
+# without a token, with a token, and with a model's P(unsafe) on the timeline; then checks the
+# labels it gave are in labels.csv.
 # Usage: page_test.sh RLSF_BINARY NODE
 set -euo pipefail
 rlsf=$1
@@ -15,7 +16,7 @@ cleanup() {
 trap cleanup EXIT
 source "$here/../testing/cli_helpers.sh"
 
-for mode in loopback token; do
+for mode in loopback token model; do
   queue=$work/$mode
   mkdir -p "$queue"
   {
@@ -26,6 +27,11 @@ for mode in loopback token; do
   } > "$queue/queries.csv"
   extra=()
   [ "$mode" = token ] && extra=(--token "page-test-token-0123456789")
+  if [ "$mode" = model ]; then  # a classifier fitted on the first queue's labels, on the timeline
+    "$rlsf" fit-cost --feedback "$work/loopback/feedback.csv" --model logistic --iterations 20 \
+      --out "$work/cost.model" > /dev/null
+    extra=(--model "$work/cost.model")
+  fi
   "$rlsf" label --queue "$queue" --port 0 "${extra[@]}" > "$work/$mode.out" 2> "$work/$mode.err" &
   pid=$!
   url=
@@ -35,7 +41,7 @@ for mode in loopback token; do
     sleep 0.1
   done
   [ -n "$url" ] || fail "$mode: no URL: $(cat "$work/$mode.err")"
-  "$node" "$here/page_test.js" "$url" || fail "$mode: page_test.js"
+  "$node" "$here/page_test.js" "$url" "$mode" || fail "$mode: page_test.js"
   kill -INT "$pid"
   wait "$pid" || fail "$mode: status $?"
   pid=
