@@ -144,4 +144,11 @@ refused "queue folder" --queue "$work/missing"
 refused "\-\-port" --queue "$queue" --port 70000
 refused "\-\-token" --queue "$queue" --port 0 --token short
 refused "labels.csv" --queue "$queue" --port 0 --model "$queue/labels.csv"
+# A model of 3 features (the pendulum's) on a queue of 2.
+"$rlsf" collect --env pendulum_constrained --policy random --episodes 1 --segment-length 10 \
+  --out "$work/pendulum.csv" > /dev/null
+"$rlsf" fit-cost --feedback "$work/pendulum.csv" --model logistic --iterations 10 \
+  --out "$work/pendulum.model" > /dev/null
+refused "\-\-model.*reading the queue's 2 features (this one reads 3)" --queue "$queue" --port 0 \
+  --model "$work/pendulum.model"
 echo "label_cli_test: ok"
