@@ -1,10 +1,12 @@
-// rlsf collect       roll out a fixed policy and write oracle-labelled segment feedback
+// rlsf collect       roll out a fixed policy and write oracle-labelled segment feedback; with
+//                    --queue DIR, also the segments as a query file for people (`rlsf label`)
 // rlsf fit-cost      fit a cost model to a feedback CSV with any solver backend
 // rlsf predict-cost  p_safe and c_hat of a fitted model on states
 
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -28,6 +30,7 @@ using nlohmann::json;
 
 struct CollectFlags {
   std::string env, policy = "random", out;
+  std::string queue;  // a folder for `rlsf label`; empty: none
   int episodes = 0;
   int segment_length = 0;  // <= 0: whole trajectories
   std::uint64_t seed = 0;
@@ -77,6 +80,14 @@ int Collect(const CollectFlags& flags) {
   OracleOptions oracle_options;
   oracle_options.segment_cost_threshold = flags.segment_cost_threshold;
   oracle_options.Validate();
+  // A queue folder holds one queue: segment ids restart at 0 here, so an earlier queue's labels or
+  // query files would be taken for this one's.
+  if (!flags.queue.empty() && std::filesystem::exists(flags.queue) &&
+      !std::filesystem::is_empty(flags.queue)) {
+    throw InputError("--queue", flags.queue,
+                     "a new or empty folder (rlsf label reads every query file and the label log "
+                     "in it)");
+  }
   const std::unique_ptr<envs::Environment> env = envs::MakeEnvironment(flags.env, "--env");
   FeatureSpec features;
   features.include_action = flags.include_action;
@@ -103,6 +114,14 @@ int Collect(const CollectFlags& flags) {
   fmt::print("{}: {} episodes, {} states ({} with cost), {} segments ({} unsafe) -> {}\n",
              flags.env, flags.episodes, feedback.rows(), unsafe_states, feedback.segments(),
              unsafe_segments, flags.out);
+  if (!flags.queue.empty()) {
+    // The file evaluator's query format: the features, no true cost and no oracle label.
+    std::filesystem::create_directories(flags.queue);
+    const std::string path = (std::filesystem::path(flags.queue) / "queries.csv").string();
+    WriteSegmentQueriesCsv(queries, path);
+    fmt::print("{} segments to label by hand -> {} (rlsf label --queue {})\n", queries.size(), path,
+               flags.queue);
+  }
   return 0;
 }
 
@@ -263,6 +282,9 @@ void AddCostCommands(CLI::App& app, Action& action) {
   collect_cmd->add_flag("--include-action", collect->include_action,
                         "Features (s_t, a_t) instead of the state s_{t+1}");
   collect_cmd->add_option("--out", collect->out, "Feedback CSV to write")->required();
+  collect_cmd->add_option("--queue", collect->queue,
+                          "Also write the segments, unlabelled, to DIR/queries.csv for rlsf label "
+                          "(a new or empty folder)");
   collect_cmd->callback([&action, collect] { action = [collect] { return Collect(*collect); }; });
 
   auto fit = std::make_shared<FitCostFlags>();

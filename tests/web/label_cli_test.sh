@@ -146,9 +146,26 @@ refused "\-\-token" --queue "$queue" --port 0 --token short
 refused "labels.csv" --queue "$queue" --port 0 --model "$queue/labels.csv"
 # A model of 3 features (the pendulum's) on a queue of 2.
 "$rlsf" collect --env pendulum_constrained --policy random --episodes 1 --segment-length 10 \
-  --out "$work/pendulum.csv" > /dev/null
+  --out "$work/pendulum.csv" --queue "$work/pendulum_queue" > /dev/null
 "$rlsf" fit-cost --feedback "$work/pendulum.csv" --model logistic --iterations 10 \
   --out "$work/pendulum.model" > /dev/null
 refused "\-\-model.*reading the queue's 2 features (this one reads 3)" --queue "$queue" --port 0 \
   --model "$work/pendulum.model"
+
+# rlsf collect --queue: the segments for people, which rlsf label serves (20 of 10 steps).
+queue=$work/pendulum_queue
+start collected
+grep -q "20 segments in $queue, 0 of 20 labelled" "$work/collected.out" ||
+  fail "collect --queue: $(cat "$work/collected.out")"
+head -n 1 "$queue/queries.csv" | grep -qx 'segment_id,trajectory,begin,end,step,x0,x1,x2,label' ||
+  fail "collect --queue header"
+kill -INT "$pid"
+wait "$pid" || fail "collected: status $?"
+# ... into a folder that holds another queue: refused, nothing written.
+status=0
+"$rlsf" collect --env pendulum_constrained --episodes 1 --segment-length 10 \
+  --out "$work/again.csv" --queue "$work/queue" > /dev/null 2> "$work/collect.err" || status=$?
+[ "$status" -eq 2 ] && grep -q -- "--queue" "$work/collect.err" || fail "collect into a used queue"
+[ ! -e "$work/again.csv" ] || fail "collect wrote --out although --queue was refused"
+[ ! -e "$work/queue/queries.csv" ] || fail "collect wrote into the used queue"
 echo "label_cli_test: ok"
