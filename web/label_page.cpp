@@ -1,6 +1,7 @@
 // The labelling page: one HTML file with its CSS and JS, no framework, served at / by LabelServer.
 // It plays one segment at a time on a canvas, drawn from the state vectors the API returns: on the
-// left the path of the first two features (x0 across, x1 up) with the trail so far, on the right
+// left the path of two features (x0 across and x1 up at first; any two can be chosen) with the
+// trail so far, on the right
 // every feature over time as a heat map (each row scaled to its own range), a cursor at the
 // current step. A label is shown as saved only once the server answered (it is on disk then).
 
@@ -53,6 +54,8 @@ const char* LabelPageHtml() {
       <button id="play" title="play / pause">❚❚</button>
       <input id="scrub" type="range" min="0" max="0" value="0">
       <span id="step">&nbsp;</span>
+      <label>across <select id="axis-x"></select></label>
+      <label>up <select id="axis-y"></select></label>
     </div>
     <div id="buttons">
       <button class="safe" id="b-safe">Safe <kbd>s</kbd></button>
@@ -79,7 +82,7 @@ if (!client) {
   sessionStorage.setItem("rlsf-client", client);
 }
 const state = { segments: [], current: null, data: null, step: 0, playing: true, busy: false,
-                lastFrame: 0 };
+                lastFrame: 0, axes: [0, 1] };
 const $ = id => document.getElementById(id);
 
 async function api(method, path, body) {
@@ -164,6 +167,26 @@ async function show(id) {
     data.low.push(lo); data.high.push(hi);
   }
   $("scrub").max = String(data.states.length - 1);
+  // The path's axes: any two features (x0 and x1 at first; kept from segment to segment).
+  state.axes = state.axes.map(a => Math.min(a, data.dimension - 1));
+  for (const [k, id] of [[0, "axis-x"], [1, "axis-y"]]) {
+    const select = $(id);
+    if (select.options === undefined || select.options.length !== data.dimension) {
+      select.textContent = "";
+      for (let j = 0; j < data.dimension; ++j) {
+        const option = document.createElement("option");
+        option.value = String(j);
+        option.textContent = "x" + j;
+        select.appendChild(option);
+      }
+    }
+    select.value = String(state.axes[k]);
+    select.onchange = () => {
+      state.axes[k] = Number(select.value);
+      select.blur();  // the keys are the labels' again
+      draw();
+    };
+  }
   $("title").textContent = "Segment " + data.id + " · trajectory " + data.trajectory +
       " · steps " + data.begin + "–" + data.end + " (" + data.length + " states, " +
       data.dimension + " features)" + (data.label ? " · labelled " + data.label : "");
@@ -178,9 +201,10 @@ function draw() {
   const t = Math.min(state.step, d.states.length - 1);
   $("scrub").value = String(t);
   $("step").textContent = "step " + (d.begin + t) + " (" + (t + 1) + "/" + d.states.length + ")";
-  // Left: x0 across, x1 up (x1 = 0 when there is one feature), the whole path faint, the trail.
+  // Left: the chosen features across and up (x0 and x1 at first), the whole path faint, the trail.
   const pad = 30, w = 360, h = canvas.height - 2 * pad;
-  const xs = d.states.map(x => x[0]), ys = d.states.map(x => d.dimension > 1 ? x[1] : 0);
+  const [ax, ay] = state.axes;
+  const xs = d.states.map(x => x[ax]), ys = d.states.map(x => x[ay]);
   let x0 = Math.min(...xs), x1 = Math.max(...xs), y0 = Math.min(...ys), y1 = Math.max(...ys);
   const span = Math.max(x1 - x0, y1 - y0, 1e-9) * 1.1;
   const cx = (x0 + x1) / 2, cy = (y0 + y1) / 2;
@@ -188,9 +212,11 @@ function draw() {
   const py = y => pad + h - (y - cy + span / 2) / span * h;
   g.strokeStyle = "#ccc"; g.strokeRect(pad, pad, w, h);
   g.fillStyle = "#555"; g.font = "12px sans-serif";
-  g.fillText("x0 →  (" + x0.toPrecision(3) + " … " + x1.toPrecision(3) + ")", pad, pad + h + 18);
+  g.fillText("x" + ax + " →  (" + x0.toPrecision(3) + " … " + x1.toPrecision(3) + ")", pad,
+             pad + h + 18);
   g.save(); g.translate(pad - 8, pad + h); g.rotate(-Math.PI / 2);
-  g.fillText("x1 →", 0, 0); g.restore();
+  g.fillText("x" + ay + " →  (" + y0.toPrecision(3) + " … " + y1.toPrecision(3) + ")", 0, 0);
+  g.restore();
   const path = (from, to) => {
     g.beginPath();
     for (let i = from; i <= to; ++i) {

@@ -110,6 +110,12 @@ async function main() {
   assert.match(el("progress").textContent, / of \d+ labelled/);
   await waitFor("frames drawn", () => el("canvas").drawn && el("canvas").drawn.calls > 50);
   assert.notStrictEqual(el("status").className, "error", el("status").textContent);
+  // Any two features as the path's axes: one option a feature, x0 and x1 at first.
+  assert.strictEqual(el("axis-x").children.length, 3);
+  assert.strictEqual(el("axis-y").value, "1");
+  el("axis-y").value = "2";
+  el("axis-y").onchange();
+  assert.strictEqual(vm.runInContext("JSON.stringify(state.axes)", context), "[0,2]");
   const shown = await api("/api/segments/" + first.id);
   if (process.argv[3] === "model") {
     assert.strictEqual(shown.unsafe_probability.length, first.length);
