@@ -1,0 +1,24 @@
+# The labelling queue (always built) and, with cpp-httplib (RLSF_WITH_WEB), the page's HTTP API
+# through httplib's client on a free port.
+rlsf_add_test(web_label_queue_test SOURCES label_queue_test.cpp DEPS rlsf_web rlsf_cost_learning)
+if(RLSF_WITH_WEB)
+  rlsf_add_test(web_label_server_test SOURCES label_server_test.cpp
+                DEPS rlsf_web_server rlsf_cost_learning PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
+                     Threads::Threads)
+endif()
+
+# rlsf label end to end (needs python3 for the HTTP requests and JSON checks).
+if(TARGET rlsf AND RLSF_WITH_WEB)
+  add_test(NAME web_label_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/label_cli_test.sh
+                                      $<TARGET_FILE:rlsf>)
+  set_tests_properties(web_label_cli PROPERTIES TIMEOUT 300)
+endif()
+
+# The page's own script under node, against the real server (no browser: a stand-in DOM and
+# canvas; see page_test.js). Skipped when node is not installed.
+find_program(RLSF_NODE_EXECUTABLE NAMES node nodejs)
+if(TARGET rlsf AND RLSF_WITH_WEB AND RLSF_NODE_EXECUTABLE)
+  add_test(NAME web_page_script COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/page_test.sh
+                                        $<TARGET_FILE:rlsf> ${RLSF_NODE_EXECUTABLE})
+  set_tests_properties(web_page_script PROPERTIES TIMEOUT 120)
+endif()
