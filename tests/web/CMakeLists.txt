@@ -15,7 +15,7 @@ if(TARGET rlsf AND RLSF_WITH_WEB)
 endif()
 
 # The page's own script under node, against the real server (no browser: a stand-in DOM and
-# canvas; see page_test.js). Skipped when node is not installed.
+# canvas; see page_test.js). Node comes with scripts/install-deps.sh (Debian nodejs).
 find_program(RLSF_NODE_EXECUTABLE NAMES node nodejs)
 if(TARGET rlsf AND RLSF_WITH_WEB AND RLSF_NODE_EXECUTABLE)
   add_test(NAME web_page_script COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/page_test.sh
