@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """The over-estimation comparison (docs/overestimation.md) from a finished sweep.
 
-Reads SWEEP/paper_table.csv of each sweep folder given (configs/sweeps/overestimation.yaml,
-overestimation_remedies.yaml and overestimation_more.yaml, `table: paper`), picks for each
+Reads the finished runs of each sweep folder given (configs/sweeps/overestimation.yaml,
+overestimation_remedies.yaml and overestimation_more.yaml; the figures of
+experiments/paper_table.h, read from the run folders so that a sweep still running counts what it
+has finished), picks for each
 task the oracle's fixed threshold bonus from the grid (methods fixed_delta_*: the highest mean
 normalised return among the deltas whose mean violation rate is within 1 point of
 PPO-Lagrangian's, else the lowest violation rate; the true cost is in view, which a user with real
@@ -17,6 +19,8 @@ Usage: python3 scripts/overestimation_table.py SWEEP [SWEEP ...] OUT_CSV
          runs/overestimation_more docs/results/overestimation.csv
 """
 import csv
+import glob
+import json
 import math
 import os
 import statistics
@@ -42,27 +46,49 @@ def figure(value, digits=3):
     return f"{value:.{digits}g}"
 
 
+def read_runs(sweep):
+    """The finished runs of SWEEP/runs/<task>/<method>/seed_N (the sweep files name their cells
+    task/method), with the figures experiments/paper_table.h defines: the means of the last 10
+    iterations' episode_return and violation_rate, the last row's queries and env_steps, and the
+    summary's wall_seconds. Unfinished runs are left out."""
+    runs = []
+    for path in sorted(glob.glob(os.path.join(sweep, "runs", "*", "*", "seed_*"))):
+        try:
+            with open(os.path.join(path, "summary.json")) as f:
+                summary = json.load(f)
+            if not summary.get("finished"):
+                continue
+            with open(os.path.join(path, "metrics.csv"), newline="") as f:
+                rows = list(csv.DictReader(f))
+        except (OSError, ValueError):
+            continue
+        if not rows:
+            continue
+        last = rows[-10:]
+        parts = path.split(os.sep)
+        runs.append({
+            "task": parts[-3], "method": parts[-2], "seed": parts[-1].removeprefix("seed_"),
+            "return": statistics.fmean(float(r["episode_return"]) for r in last),
+            "violation_rate": statistics.fmean(float(r["violation_rate"]) for r in last),
+            "queries": float(rows[-1].get("queries") or 0.0),
+            "env_steps": float(rows[-1]["env_steps"]),
+            "wall_seconds": float(summary.get("wall_seconds", float("nan"))),
+        })
+    return runs
+
+
 def main(argv):
     if len(argv) < 3:
         sys.exit(__doc__)
     sweeps, out_csv = argv[1:-1], argv[-1]
-    needed = {"task", "method", "seed", "return", "violation_rate", "queries", "env_steps",
-              "wall_seconds"}
     runs = []
     for sweep in sweeps:
-        source = os.path.join(sweep, "paper_table.csv")
-        if not os.path.exists(source) and os.path.exists(os.path.join(sweep, "sweep.json")):
-            print(f"{sweep}: no finished run yet, left out", file=sys.stderr)
-            continue
-        try:
-            with open(source, newline="") as f:
-                rows = list(csv.DictReader(f))
-        except OSError as e:
-            sys.exit(f"{source}: cannot be read ({e.strerror}); expected the paper_table.csv of "
-                     "a sweep of configs/sweeps/overestimation*.yaml")
-        if not rows or not needed <= set(rows[0]):
-            sys.exit(f"{source}: expected the columns {sorted(needed)} and at least one row")
-        runs.extend(rows)
+        found = read_runs(sweep)
+        if not found:
+            print(f"{sweep}: no finished run, left out", file=sys.stderr)
+        runs.extend(found)
+    if not runs:
+        sys.exit("no finished run in " + ", ".join(sweeps))
     for r in runs:
         for key in ("return", "violation_rate", "queries", "env_steps", "wall_seconds"):
             r[key] = float(r[key])
