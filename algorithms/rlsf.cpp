@@ -40,17 +40,20 @@ IterationReport RlsfLoop::RunIteration() {
       if (config_.classifier.collapse_guard > 0.0) GuardAgainstCollapse();
     }
     timing_.fit = clock.ElapsedSeconds();
-    if (overestimation_) {
-      clock.Restart();
-      EstimateOverestimation();  // a few state labels: the learnt cost's over-estimation
-      timing_.feedback += clock.ElapsedSeconds();
-    }
+  }
+  clock.Restart();
+  PredictFinished();  // the finished episodes under the classifier just fitted
+  timing_.relabel = clock.ElapsedSeconds();
+  if (overestimation_) {  // never with a frozen cost
+    clock.Restart();
+    EstimateOverestimation();  // a few state labels: the learnt cost's over-estimation
+    timing_.feedback += clock.ElapsedSeconds();
   }
   next_trajectory_id_ += static_cast<std::int64_t>(finished_.size());
 
   clock.Restart();
   const InferredCost inferred = Relabel();  // 6: the learner's cost is the classifier's
-  timing_.relabel = clock.ElapsedSeconds();
+  timing_.relabel += clock.ElapsedSeconds();
 
   clock.Restart();  // 7: the multiplier and the policy against it, limit c_max + delta
   const double learner_limit = LearnerLimit();
@@ -189,7 +192,7 @@ void RlsfLoop::EstimateOverestimation() {
     std::size_t step = 0;
     for (std::size_t i = 0; i < queries_.size(); ++i) {
       for (int t = 0; t < queries_[i].length(); ++t, ++step) {
-        learnt[i] += config_.cost_model.soft_cost ? 1.0 - p.p_safe[step] : p.c_hat[step];
+        learnt[i] += StepCost(p, step);
       }
     }
   }
@@ -199,19 +202,25 @@ void RlsfLoop::EstimateOverestimation() {
 // Form rollout: states of this rollout's finished episodes that the classifier just fitted calls
 // unsafe, labelled one by one; the evidence is the episodes' learnt cost.
 void RlsfLoop::EstimateRolloutBias(int due) {
-  std::vector<float> features;
-  for (const cl::Trajectory& t : finished_) {
-    features.insert(features.end(), t.features.begin(), t.features.end());
-  }
-  const cl::CostPrediction p = cl::Predict(*cost_.model, features, cost_.threshold);
+  const cl::CostPrediction& p = finished_prediction_;
   double learnt = 0.0;
-  for (std::size_t i = 0; i < p.c_hat.size(); ++i) {
-    learnt += config_.cost_model.soft_cost ? 1.0 - p.p_safe[i] : p.c_hat[i];
-  }
+  for (std::size_t i = 0; i < p.c_hat.size(); ++i) learnt += StepCost(p, i);
   const std::vector<cl::SegmentQuery> states = overestimation_->DrawRolloutStates(
       finished_, p.c_hat, due, next_segment_id_, next_trajectory_id_);
   const cl::SegmentLabels state_labels = AskStates(states);
   overestimation_->RecordRollout(learnt, static_cast<std::int64_t>(finished_.size()), state_labels);
+}
+
+void RlsfLoop::PredictFinished() {
+  std::vector<float> features;
+  for (const cl::Trajectory& t : finished_) {
+    features.insert(features.end(), t.features.begin(), t.features.end());
+  }
+  finished_prediction_ = cl::Predict(*cost_.model, features, cost_.threshold);
+}
+
+double RlsfLoop::StepCost(const cl::CostPrediction& p, std::size_t i) const {
+  return config_.cost_model.soft_cost ? 1.0 - p.p_safe[i] : p.c_hat[i];
 }
 
 double RlsfLoop::VisitedCalledUnsafe() const {
@@ -288,14 +297,10 @@ RlsfLoop::InferredCost RlsfLoop::Relabel() {
   inferred.classes = cl::Classify(prediction_.c_hat, rollout_true_costs_);
   // The finished episodes under the current classifier (their earlier steps included).
   if (!finished_.empty()) {
-    std::vector<float> episode_features;
-    for (const cl::Trajectory& t : finished_) {
-      episode_features.insert(episode_features.end(), t.features.begin(), t.features.end());
-    }
-    const cl::CostPrediction p = cl::Predict(*cost_.model, episode_features, cost_.threshold);
+    const cl::CostPrediction& p = finished_prediction_;  // RunIteration's, after the fit
     double total = 0.0, violations = 0.0;
     for (std::size_t i = 0; i < p.c_hat.size(); ++i) {
-      total += soft ? 1.0 - p.p_safe[i] : p.c_hat[i];
+      total += StepCost(p, i);
       violations += p.c_hat[i];
     }
     inferred.episode_cost = total / static_cast<double>(finished_.size());

@@ -152,6 +152,10 @@ class RlsfLoop : public TrainingLoop {
   // classifier.collapse_guard: the share of the rollout's states the classifier calls unsafe, and
   // the switch to the exact likelihood when it exceeds the guard.
   double VisitedCalledUnsafe() const;
+  // The classifier's prediction on this rollout's finished episodes (their steps in order), after
+  // the fit: made once an iteration, read by the adaptive bonus and by Relabel.
+  void PredictFinished();
+  double StepCost(const cost_learning::CostPrediction& p, std::size_t i) const;  // c_hat or 1-p
   void GuardAgainstCollapse();
   // The file evaluator's file for this iteration's `what` (queries, states), in the run folder.
   void SetFeedbackFile(const std::string& what);
@@ -186,6 +190,7 @@ class RlsfLoop : public TrainingLoop {
   cost_learning::SegmentLabels labels_;
   std::int64_t new_queries_ = 0;
   int novel_trajectories_ = 0;
+  cost_learning::CostPrediction finished_prediction_;  // PredictFinished's, this iteration's
   bool exact_likelihood_ = false;  // the collapse guard switched the fits to Eq. 3
   double visited_called_unsafe_ = std::numeric_limits<double>::quiet_NaN();
   double fit_loss_ = 0.0;
