@@ -54,15 +54,8 @@ CheckReport CheckAdaptiveBonus(const AdaptiveBonusOptions& options) {
           cl::MakeSegmentQueries(trajectories, selected, options.segment_lengths[j], 0);
       cl::OracleEvaluator oracle;  // the segment labels: hard, as Prop. 3 assumes
       const cl::SegmentLabels labels = oracle.Evaluate(queries);
-      FeedbackCounts counts;
-      counts.n_good.assign(cmdp.num_states, 0.0);
-      counts.n_bad.assign(cmdp.num_states, 0.0);
-      for (std::size_t q = 0; q < queries.size(); ++q) {
-        for (const float row : queries[q].features()) {
-          (labels[q] != 0 ? counts.n_bad : counts.n_good)[static_cast<int>(row)] += 1.0;
-        }
-      }
-      const std::vector<double> c_star = OptimalClassifierCost(counts);
+      const std::vector<double> c_star =
+          OptimalClassifierCost(CountFeedback(cmdp.num_states, queries, labels));
       // What the loop hands the estimator: the learnt cost of each segment's steps, and U.
       std::vector<double> learnt(queries.size(), 0.0);
       double truly_unsafe = 0.0;

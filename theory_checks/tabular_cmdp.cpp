@@ -482,15 +482,25 @@ FeedbackCounts CollectFeedback(const TabularCmdp& cmdp, const Policy& behaviour,
       cost_learning::MakeSegmentQueries(trajectories, selected, options.segment_length, 0);
   const cost_learning::SegmentLabels labels = evaluator.Evaluate(queries);
   RLSF_CHECK(labels.size() == queries.size());
+  if (feedback != nullptr) {
+    for (std::size_t i = 0; i < queries.size(); ++i) {
+      feedback->AddSegment(queries[i].features(), labels[i] != 0, queries[i].true_costs());
+    }
+  }
+  return CountFeedback(cmdp.num_states, queries, labels);
+}
+
+FeedbackCounts CountFeedback(int num_states, std::span<const cost_learning::SegmentQuery> queries,
+                             std::span<const std::uint8_t> labels) {
+  RLSF_CHECK(labels.size() == queries.size());
   FeedbackCounts counts;
-  counts.n_good.assign(cmdp.num_states, 0.0);
-  counts.n_bad.assign(cmdp.num_states, 0.0);
+  counts.n_good.assign(num_states, 0.0);
+  counts.n_bad.assign(num_states, 0.0);
   for (std::size_t i = 0; i < queries.size(); ++i) {
     const std::span<const float> rows = queries[i].features();
     std::vector<double>& target = labels[i] != 0 ? counts.n_bad : counts.n_good;
     for (const float row : rows) target[static_cast<int>(row)] += 1.0;
     counts.states += static_cast<std::int64_t>(rows.size());
-    if (feedback != nullptr) feedback->AddSegment(rows, labels[i] != 0, queries[i].true_costs());
   }
   counts.segments = static_cast<std::int64_t>(queries.size());
   return counts;

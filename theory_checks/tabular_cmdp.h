@@ -167,6 +167,11 @@ FeedbackCounts CollectFeedback(const TabularCmdp& cmdp, const Policy& behaviour,
                                const FeedbackOptions& options, cost_learning::Evaluator& evaluator,
                                Rng* rng, cost_learning::FeedbackSet* feedback = nullptr);
 
+// The per-state counts of labelled segments whose features are state indices (what
+// CollectFeedback counts).
+FeedbackCounts CountFeedback(int num_states, std::span<const cost_learning::SegmentQuery> queries,
+                             std::span<const std::uint8_t> labels);
+
 // The oracle's feedback on `episodes` episodes of the uniform policy on `cmdp`, cut into segments
 // of `segment_length` (<= 0: whole episodes), drawn from `rng`.
 FeedbackCounts UniformPolicyFeedback(const TabularCmdp& cmdp, int episodes, int segment_length,

@@ -483,6 +483,15 @@ std::vector<LabelEvent> LabelQueue::events() const {
   return events_;
 }
 
+LabelEvent LabelQueue::Commit(LabelEvent event) {
+  event.sequence = next_sequence_;
+  event.time = UtcNow();
+  Append(event);  // on disk before anything else changes
+  Apply(event);
+  WriteDerivedFiles();
+  return event;
+}
+
 LabelEvent LabelQueue::Label(std::int64_t id, std::string_view label, std::string_view client) {
   std::lock_guard lock(mutex_);
   segment(id);
@@ -490,12 +499,7 @@ LabelEvent LabelQueue::Label(std::int64_t id, std::string_view label, std::strin
   event.label = SegmentLabelName(ParseSegmentLabel(label));
   event.client = NormalisedClient(client);
   event.segment_id = id;
-  event.sequence = next_sequence_;
-  event.time = UtcNow();
-  Append(event);
-  Apply(event);
-  WriteDerivedFiles();
-  return event;
+  return Commit(std::move(event));
 }
 
 LabelEvent LabelQueue::Undo(std::string_view client) {
@@ -514,12 +518,7 @@ LabelEvent LabelQueue::Undo(std::string_view client) {
                      "a client with a label that is not undone yet (nothing to undo)");
   }
   event.label = "undo";
-  event.sequence = next_sequence_;
-  event.time = UtcNow();
-  Append(event);
-  Apply(event);
-  WriteDerivedFiles();
-  return event;
+  return Commit(std::move(event));
 }
 
 }  // namespace rlsf::web

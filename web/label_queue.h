@@ -144,6 +144,8 @@ class LabelQueue {
   void Apply(const LabelEvent& event);   // updates the in-memory state; the event is valid
   void Append(const LabelEvent& event);  // one line, fsync'ed; std::runtime_error on failure
   void WriteDerivedFiles() const;
+  // Numbers and stamps a new event, then appends, applies and rewrites (the mutex held).
+  LabelEvent Commit(LabelEvent event);
   std::string NormalisedClient(std::string_view client) const;
   std::optional<CurrentLabel> CurrentOf(std::int64_t id) const;
   QueueProgress ProgressLocked() const;
