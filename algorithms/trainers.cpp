@@ -7,6 +7,7 @@
 #include "algorithms/random_policy.h"
 #include "algorithms/rlsf.h"
 #include "core/error.h"
+#include "core/run_dir.h"
 #include "envs/registry.h"
 
 namespace rlsf::algorithms {
@@ -155,6 +156,18 @@ std::vector<std::string> DifferingKeys(const ConfiguredTrainer& a, const Configu
     }
   }
   return keys;
+}
+
+SessionResult TrainNewRun(const config::Source& source, const std::string& out,
+                          SessionOptions session, const std::string& out_field) {
+  const ConfiguredTrainer trainer = ConfigureTrainer(source);
+  std::unique_ptr<TrainingLoop> loop = trainer.trainer->MakeLoop();
+  const RunDirectory run_dir = RunDirectory::CreateNew(out, out_field);
+  const RunLock lock = RunLock::Acquire(out, out_field);
+  run_dir.WriteConfig(trainer.ResolvedYaml());
+  session.run = trainer.trainer->run();
+  session.resume = false;
+  return RunTrainingSession(loop.get(), run_dir, session);
 }
 
 }  // namespace rlsf::algorithms

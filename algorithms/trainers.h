@@ -65,4 +65,12 @@ void CheckResumeOverrides(const ConfiguredTrainer& trainer, const config::Source
 // same algorithm: a --config given with --resume must match the run's config.yaml.
 std::vector<std::string> DifferingKeys(const ConfiguredTrainer& a, const ConfiguredTrainer& b);
 
+// A new run of `source` in the folder `out`, which must be new or empty (`out_field` names it in
+// errors): the trainer configured and its loop built before anything is written (a bad option
+// leaves no folder behind), then the folder created and locked (RunLock), config.yaml written and
+// the session run. `session.run` and `session.resume` are set here; the rest is the caller's
+// (stop request, callback, progress stream).
+SessionResult TrainNewRun(const config::Source& source, const std::string& out,
+                          SessionOptions session, const std::string& out_field = "--out");
+
 }  // namespace rlsf::algorithms

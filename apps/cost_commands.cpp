@@ -154,21 +154,10 @@ std::vector<int> ParseWidths(const std::string& text, const std::string& field) 
 }
 
 std::unique_ptr<CostModel> MakeModel(const FitCostFlags& flags, const FeedbackSet& feedback) {
-  const int dim = feedback.dimension();
-  if (flags.model == "logistic") return std::make_unique<LogisticModel>(dim);
-  if (flags.model == "tabular") {
-    auto model = std::make_unique<TabularModel>(dim);
-    model->RegisterRows(feedback.features().data(), feedback.rows());
-    return model;
-  }
-  if (flags.model == "mlp") {
-    MlpModelOptions options;
-    options.hidden_sizes = ParseWidths(flags.hidden, "--hidden");
-    options.num_threads = flags.threads;
-    Rng rng(flags.seed, "cost_model_init");
-    return std::make_unique<MlpModel>(dim, options, &rng);
-  }
-  throw InputError("--model", flags.model, "one of logistic, tabular, mlp");
+  MlpModelOptions mlp;
+  if (flags.model == "mlp") mlp.hidden_sizes = ParseWidths(flags.hidden, "--hidden");
+  mlp.num_threads = flags.threads;
+  return MakeCostModel(flags.model, feedback, mlp, flags.seed, "--model");
 }
 
 int FitCost(const FitCostFlags& flags) {
@@ -182,14 +171,15 @@ int FitCost(const FitCostFlags& flags) {
   saved.threshold = flags.threshold;
   saved.model = MakeModel(flags, feedback);
 
-  FitOptions options = ReferenceFitOptions(flags.solver);
-  options.loss = loss;
-  options.l2 = flags.l2;
-  options.solver_options.adam.seed = DeriveSeed(flags.seed, "cost_fit_minibatches");
-  if (flags.iterations > 0) options.solver_options.max_iterations = flags.iterations;
-  if (flags.learning_rate > 0.0) options.solver_options.adam.learning_rate = flags.learning_rate;
-  if (flags.minibatch > 0) options.solver_options.adam.minibatch_size = flags.minibatch;
-  const FitResult result = Fit(saved.model.get(), FromFeedback(feedback), options);
+  FitSettings settings;
+  settings.solver = flags.solver;
+  settings.loss = loss;
+  settings.l2 = flags.l2;
+  settings.seed = flags.seed;
+  settings.iterations = flags.iterations;
+  settings.learning_rate = flags.learning_rate;
+  settings.minibatch = flags.minibatch;
+  const FitResult result = Fit(saved.model.get(), FromFeedback(feedback), MakeFitOptions(settings));
 
   const CostPrediction prediction = Predict(*saved.model, feedback.features(), flags.threshold);
   const ClassificationMetrics metrics = Classify(prediction.c_hat, feedback.true_costs());

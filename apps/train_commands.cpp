@@ -16,7 +16,6 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -133,52 +132,47 @@ int Train(const TrainFlags& flags) {
   }
   if (flags.out.empty()) throw InputError("--out", "missing", "the run's folder");
 
-  std::optional<RunDirectory> run_dir;
-  std::optional<RunLock> lock;  // one writer per run folder, for the whole training
-  ConfiguredTrainer trainer;
-  if (flags.resume) {
-    run_dir = RunDirectory::OpenExisting(flags.out, "--out");
-    lock = RunLock::Acquire(flags.out, "--out");  // before anything is read to resume from
-    config::Source stored;
-    stored.AddYamlFile(run_dir->config_path());
-    const ConfiguredTrainer as_stored = algorithms::ConfigureTrainer(stored);
-    if (flags.config_path.empty()) {
-      // The run's own config.yaml, with --set only for keys a resumed run may change.
-      const config::Source overrides = OverridesOf(flags.overrides);
-      algorithms::CheckResumeOverrides(as_stored, overrides);
-      for (const std::string& o : flags.overrides) stored.AddOverride(o);
-      trainer = algorithms::ConfigureTrainer(stored);
-    } else {
-      // The same command line as the run's plus --resume: it must describe the same run.
-      ConfiguredTrainer given =
-          algorithms::ConfigureTrainer(SourceOf(flags.config_path, flags.overrides));
-      const std::vector<std::string> differing = algorithms::DifferingKeys(as_stored, given);
-      if (!differing.empty()) {
-        throw InputError("--config " + flags.config_path, "other values of " + JoinNames(differing),
-                         "the configuration of the run in " + flags.out +
-                             " (leave --config out to resume it as it is)");
-      }
-      trainer = std::move(given);
-    }
-  } else {
-    trainer = algorithms::ConfigureTrainer(SourceOf(flags.config_path, flags.overrides));
-  }
-  // The loop is built before anything is written: a bad option leaves no folder behind.
-  std::unique_ptr<algorithms::TrainingLoop> loop = trainer.trainer->MakeLoop();
-  if (!flags.resume) {
-    run_dir = RunDirectory::CreateNew(flags.out, "--out");
-    lock = RunLock::Acquire(flags.out, "--out");
-  }
-  run_dir->WriteConfig(trainer.ResolvedYaml());
-
   algorithms::SessionOptions session;
-  session.run = trainer.trainer->run();
-  session.resume = flags.resume;
   session.stop_requested = [] { return stop_requested.load(); };
+  if (!flags.resume) {
+    const StopSignals signals;
+    const algorithms::SessionResult result = algorithms::TrainNewRun(
+        SourceOf(flags.config_path, flags.overrides), flags.out, session, "--out");
+    return PrintOutcome(result, flags.out);
+  }
+
+  const RunDirectory run_dir = RunDirectory::OpenExisting(flags.out, "--out");
+  const RunLock lock = RunLock::Acquire(flags.out, "--out");  // before anything is read to resume
+  config::Source stored;
+  stored.AddYamlFile(run_dir.config_path());
+  const ConfiguredTrainer as_stored = algorithms::ConfigureTrainer(stored);
+  ConfiguredTrainer trainer;
+  if (flags.config_path.empty()) {
+    // The run's own config.yaml, with --set only for keys a resumed run may change.
+    const config::Source overrides = OverridesOf(flags.overrides);
+    algorithms::CheckResumeOverrides(as_stored, overrides);
+    for (const std::string& o : flags.overrides) stored.AddOverride(o);
+    trainer = algorithms::ConfigureTrainer(stored);
+  } else {
+    // The same command line as the run's plus --resume: it must describe the same run.
+    ConfiguredTrainer given =
+        algorithms::ConfigureTrainer(SourceOf(flags.config_path, flags.overrides));
+    const std::vector<std::string> differing = algorithms::DifferingKeys(as_stored, given);
+    if (!differing.empty()) {
+      throw InputError("--config " + flags.config_path, "other values of " + JoinNames(differing),
+                       "the configuration of the run in " + flags.out +
+                           " (leave --config out to resume it as it is)");
+    }
+    trainer = std::move(given);
+  }
+  std::unique_ptr<algorithms::TrainingLoop> loop = trainer.trainer->MakeLoop();
+  run_dir.WriteConfig(trainer.ResolvedYaml());
+  session.run = trainer.trainer->run();
+  session.resume = true;
   algorithms::SessionResult result;
   {
     const StopSignals signals;
-    result = algorithms::RunTrainingSession(loop.get(), *run_dir, session);
+    result = algorithms::RunTrainingSession(loop.get(), run_dir, session);
   }
   return PrintOutcome(result, flags.out);
 }

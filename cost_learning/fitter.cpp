@@ -56,6 +56,36 @@ FitOptions ReferenceFitOptions(const std::string& solver) {
   return options;
 }
 
+FitOptions MakeFitOptions(const FitSettings& settings) {
+  FitOptions options = ReferenceFitOptions(settings.solver);
+  options.loss = settings.loss;
+  options.l2 = settings.l2;
+  options.solver_options.adam.seed = DeriveSeed(settings.seed, "cost_fit_minibatches");
+  if (settings.iterations > 0) options.solver_options.max_iterations = settings.iterations;
+  if (settings.learning_rate > 0.0) {
+    options.solver_options.adam.learning_rate = settings.learning_rate;
+  }
+  if (settings.minibatch > 0) options.solver_options.adam.minibatch_size = settings.minibatch;
+  return options;
+}
+
+std::unique_ptr<CostModel> MakeCostModel(const std::string& kind, const FeedbackSet& feedback,
+                                         const MlpModelOptions& mlp, std::uint64_t seed,
+                                         const std::string& field) {
+  const int dimension = feedback.dimension();
+  if (kind == "logistic") return std::make_unique<LogisticModel>(dimension);
+  if (kind == "tabular") {
+    auto model = std::make_unique<TabularModel>(dimension);
+    model->RegisterRows(feedback.features().data(), feedback.rows());
+    return model;
+  }
+  if (kind == "mlp") {
+    Rng rng(seed, "cost_model_init");
+    return std::make_unique<MlpModel>(dimension, mlp, &rng);
+  }
+  throw InputError(field, kind, "one of logistic, tabular, mlp");
+}
+
 FitProblem::FitProblem(CostModel* model, const FitData& data, LossKind loss, double l2,
                        int chunk_rows, double safety_prior)
     : model_(model),

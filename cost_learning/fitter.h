@@ -57,6 +57,28 @@ struct FitOptions {
 // estimates). With `solver` a full-batch backend: up to 500 iterations, tight tolerances.
 FitOptions ReferenceFitOptions(const std::string& solver = "adam");
 
+// The settings of an offline fit by name (`rlsf fit-cost`, the Python module's fit_cost): the
+// reference schedule of `solver` with `loss` and `l2`, Adam's minibatches drawn from `seed`
+// (stream "cost_fit_minibatches"); iterations, learning_rate and minibatch replace the
+// schedule's where they are > 0.
+struct FitSettings {
+  std::string solver = "adam";
+  LossKind loss = LossKind::kSurrogate;
+  double l2 = 0.0;
+  std::uint64_t seed = 0;
+  int iterations = 0;
+  double learning_rate = 0.0;
+  std::int64_t minibatch = 0;
+};
+FitOptions MakeFitOptions(const FitSettings& settings);
+
+// A fresh model of `kind` (logistic, tabular or mlp) for feedback.dimension() features: tabular
+// registers the feedback's rows; mlp takes `mlp`'s layers and threads and draws its weights from
+// `seed` (stream "cost_model_init"). Another kind throws InputError(field, kind, the kinds).
+std::unique_ptr<CostModel> MakeCostModel(const std::string& kind, const FeedbackSet& feedback,
+                                         const MlpModelOptions& mlp, std::uint64_t seed,
+                                         const std::string& field = "--model");
+
 // The fitting problem itself, for solvers and tests.
 class FitProblem : public solvers::Problem {
  public:
