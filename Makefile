@@ -3,7 +3,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: deps configure build run test bench format clean
+.PHONY: deps configure build python run test bench format clean
 
 deps:
 	bash scripts/install-deps.sh
@@ -15,6 +15,10 @@ configure:
 
 build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
+
+# The Python module alone (build/python/rlsf; PYTHONPATH=build/python /usr/bin/python3 imports it).
+python: deps configure
+	cmake --build $(BUILD_DIR) -j $(JOBS) --target _rlsf
 
 # The default job, the RLSF demo on Point Circle (2 to 3 minutes on 2 cores): RLSF, which never
 # sees the cost and learns it from an oracle's labels on segments of novel trajectories, then

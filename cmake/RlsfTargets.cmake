@@ -6,16 +6,24 @@
 # Eigen's AVX-512 kernels are inlined into our code (-march=native on AVX-512 machines).
 # -Wno-restrict: GCC 12's false positive on std::string concatenation (GCC bug 105651).
 add_library(rlsf_warnings INTERFACE)
+set_target_properties(rlsf_warnings PROPERTIES EXPORT_NAME warnings)
 target_compile_options(rlsf_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
                                                -Wno-psabi -Wno-maybe-uninitialized -Wno-array-bounds -Wno-restrict
                                                $<$<BOOL:${RLSF_WERROR}>:-Werror>)
 
-# rlsf_add_library(NAME SOURCES ... DEPS ...): one library target per module.
+# rlsf_add_library(NAME SOURCES ... DEPS ...): one library target per module. Each is installed
+# and exported as rlsf::<NAME without rlsf_> (cmake/RlsfInstall.cmake), its headers under
+# include/rlsf/ as in the source tree.
 function(rlsf_add_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(${name} STATIC ${ARG_SOURCES})
-  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                                            $<INSTALL_INTERFACE:include/rlsf>)
   target_link_libraries(${name} PUBLIC ${ARG_DEPS} PRIVATE rlsf_warnings ${ARG_PRIVATE_DEPS})
+  string(REGEX REPLACE "^rlsf_" "" export_name ${name})
+  set_target_properties(${name} PROPERTIES EXPORT_NAME ${export_name})
+  add_library(rlsf::${export_name} ALIAS ${name})
+  set_property(GLOBAL APPEND PROPERTY RLSF_INSTALLED_LIBRARIES ${name})
 endfunction()
 
 # rlsf_add_test(NAME SOURCES ... DEPS ... [LABELS ...]): one GoogleTest binary, its tests run by ctest.

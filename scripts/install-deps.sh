@@ -12,6 +12,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libopenmpi-dev openmpi-bin
   python3-matplotlib python3-ipykernel python3-nbformat jupyter-nbconvert
+  pybind11-dev python3-dev python3-numpy python3-pytest
   nodejs
 )
 

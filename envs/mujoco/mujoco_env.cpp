@@ -49,9 +49,11 @@ std::shared_ptr<const mjModel> LoadModelFile(const std::string& path) {
   }
   if (model == nullptr) {
     const std::string message = error[0] != '\0' ? OneLine(error) : "(no message)";
-    throw InputError("MuJoCo model file", path,
-                     "a readable MJCF model (models are read from $RLSF_MODEL_DIR, else " +
-                         std::string(RLSF_MUJOCO_MODEL_DIR) + "); MuJoCo: " + message);
+    throw InputError(
+        "MuJoCo model file", path,
+        "a readable MJCF model (models are read from $RLSF_MODEL_DIR, else " +
+            std::string(RLSF_MUJOCO_MODEL_DIR) +
+            ", else <prefix>/share/rlsf/models of an installed rlsf); MuJoCo: " + message);
   }
   return std::shared_ptr<const mjModel>(model, ModelDeleter());
 }
@@ -61,6 +63,16 @@ std::shared_ptr<const mjModel> LoadModelFile(const std::string& path) {
 std::string ModelDirectory() {
   const char* overridden = std::getenv("RLSF_MODEL_DIR");
   if (overridden != nullptr && overridden[0] != '\0') return overridden;
+  std::error_code error;
+  if (std::filesystem::is_directory(RLSF_MUJOCO_MODEL_DIR, error)) return RLSF_MUJOCO_MODEL_DIR;
+  // An installed tree without its source folder: <prefix>/bin/<program> reads
+  // <prefix>/share/rlsf/models (cmake --install puts them there).
+  const std::filesystem::path program = std::filesystem::read_symlink("/proc/self/exe", error);
+  if (!error) {
+    const std::filesystem::path installed =
+        program.parent_path().parent_path() / "share" / "rlsf" / "models";
+    if (std::filesystem::is_directory(installed, error)) return installed.string();
+  }
   return RLSF_MUJOCO_MODEL_DIR;
 }
 

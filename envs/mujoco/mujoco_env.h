@@ -39,7 +39,9 @@
 namespace rlsf::envs::mujoco {
 
 // The folder models are read from: $RLSF_MODEL_DIR if set and non-empty, else the compiled-in
-// source folder.
+// source folder when it exists, else the share/rlsf/models folder of the prefix the running
+// program is installed in (<prefix>/bin/program), else the source folder (and loading fails with
+// a message naming the three).
 std::string ModelDirectory();
 
 struct ModelDeleter {

@@ -1,0 +1,6 @@
+cmake_minimum_required(VERSION 3.22)
+project(rlsf_downstream LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+find_package(rlsf 0.1 REQUIRED)
+add_executable(downstream main.cpp)
+target_link_libraries(downstream PRIVATE rlsf::rlsf)
