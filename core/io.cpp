@@ -1,5 +1,6 @@
 #include "core/io.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <charconv>
@@ -11,6 +12,19 @@
 
 namespace rlsf {
 
+namespace {
+
+// fsync of a file or folder by path; false when it cannot be opened or synced.
+bool SyncPath(const std::string& path, int flags) {
+  const int fd = ::open(path.c_str(), flags | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool synced = ::fsync(fd) == 0;
+  ::close(fd);
+  return synced;
+}
+
+}  // namespace
+
 void WriteFileAtomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
   const std::string temporary = path + ".tmp." + std::to_string(::getpid());
   try {
@@ -19,10 +33,18 @@ void WriteFileAtomically(const std::string& path, const std::function<void(std::
       if (!stream)
         throw InputError(path, "unwritable", "a path whose folder exists and is writable");
       write(stream);
-      stream.flush();
+      stream.close();  // flushes: a full disk shows here at the latest
       if (!stream) throw InputError(path, "write failed", "a file system with room for it");
     }
+    // The data on disk before the name points at it, and the new name on disk after: a crash or
+    // a power cut leaves the old file or the new one, whole.
+    if (!SyncPath(temporary, O_RDONLY)) {
+      throw InputError(path, "fsync failed", "a file system with room for it");
+    }
     std::filesystem::rename(temporary, path);
+    std::filesystem::path folder = std::filesystem::path(path).parent_path();
+    if (folder.empty()) folder = ".";
+    SyncPath(folder.string(), O_RDONLY | O_DIRECTORY);  // best effort: the rename has happened
   } catch (...) {
     std::error_code ignored;
     std::filesystem::remove(temporary, ignored);

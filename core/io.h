@@ -11,8 +11,9 @@
 
 namespace rlsf {
 
-// Writes through `write` into a temporary file beside `path`, then renames it over `path`. On any
-// exception the temporary file is removed, `path` is left as it was, and the exception propagates.
+// Writes through `write` into a temporary file beside `path`, fsyncs it, renames it over `path`
+// and fsyncs the folder. On any exception (a full disk among them: InputError naming `path`) the
+// temporary file is removed, `path` is left as it was, and the exception propagates.
 void WriteFileAtomically(const std::string& path, const std::function<void(std::ostream&)>& write);
 
 // Reads a comma-separated file line by line (no quoting: our files hold numbers and identifiers).

@@ -41,3 +41,11 @@ if(TARGET rlsf AND RLSF_WITH_MUJOCO)
                                             $<TARGET_FILE:rlsf> ${PROJECT_SOURCE_DIR})
   set_tests_properties(algorithms_rlsf_cli PROPERTIES TIMEOUT 300)
 endif()
+
+# Kill -9 at random moments, resume, compare with an uninterrupted run (scripts/kill_soak.sh; the
+# soak itself is N = 50, this is its short form).
+if(TARGET rlsf)
+  add_test(NAME algorithms_kill_soak_short
+           COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/kill_soak.sh 6 $<TARGET_FILE:rlsf>)
+  set_tests_properties(algorithms_kill_soak_short PROPERTIES TIMEOUT 300 LABELS learning)
+endif()
