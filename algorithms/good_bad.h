@@ -68,6 +68,9 @@ class GoodBadLoop : public TrainingLoop {
   void ReadCheckpoint(std::istream& in) override;
   JsonObject Summary() const override;
   EvaluationResult Evaluate(int episodes, bool deterministic, std::uint64_t seed) override;
+  std::string NumericFault() const override {
+    return NumericFaultOf(runner_, model_.get(), "the classifier");
+  }
 
   const cost_learning::RowRing& good_rows() const { return good_; }
   const cost_learning::RowRing& bad_rows() const { return bad_; }

@@ -1,5 +1,6 @@
 #include "algorithms/lagrangian_steps.h"
 
+#include <cmath>
 #include <limits>
 #include <utility>
 #include <vector>
@@ -127,6 +128,19 @@ void RestoreLoopRecord(LoopRecord header, LoopRecord* record) {
     record->last_rollout.episode_length = row.Get("episode_length");
     record->last_rollout.violation_rate = row.Get("violation_rate");
   }
+}
+
+std::string NumericFaultOf(const AgentRunner& runner, const cost_learning::CostModel* model,
+                           const std::string& model_name) {
+  std::string fault = runner.agent().NumericFault();
+  if (fault.empty() && model != nullptr) {
+    std::vector<double> parameters(static_cast<std::size_t>(model->num_parameters()));
+    model->GetParameters(parameters);
+    for (const double p : parameters) {
+      if (!std::isfinite(p)) return model_name;
+    }
+  }
+  return fault;
 }
 
 }  // namespace rlsf::algorithms

@@ -22,6 +22,7 @@
 #include "algorithms/training.h"
 #include "core/run_dir.h"
 #include "core/serialize.h"
+#include "cost_learning/cost_model.h"
 #include "policy/agent.h"
 
 namespace rlsf::algorithms {
@@ -66,5 +67,11 @@ LoopRecord ReadLoopHeader(const std::string& tag, const envs::Spec& spec, Binary
 // The same when the caller has read the tag (a loop that reads several versions of its section).
 LoopRecord ReadLoopHeaderAfterTag(const envs::Spec& spec, BinaryReader* reader);
 void RestoreLoopRecord(LoopRecord header, LoopRecord* record);
+
+// TrainingLoop::NumericFault of a loop that learns with `runner`'s agent and, when given, the
+// classifier `model` ("the cost model" or "the classifier": `model_name`).
+std::string NumericFaultOf(const AgentRunner& runner,
+                           const cost_learning::CostModel* model = nullptr,
+                           const std::string& model_name = "the cost model");
 
 }  // namespace rlsf::algorithms

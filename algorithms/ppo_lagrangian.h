@@ -49,6 +49,7 @@ class PpoLagrangianLoop : public TrainingLoop {
   void ReadCheckpoint(std::istream& in) override;
   JsonObject Summary() const override;
   EvaluationResult Evaluate(int episodes, bool deterministic, std::uint64_t seed) override;
+  std::string NumericFault() const override { return NumericFaultOf(runner_); }
 
   const PpoTrainConfig& config() const { return config_; }
   policy::Agent& agent() { return runner_.agent(); }

@@ -110,6 +110,7 @@ class RlsfLoop : public TrainingLoop {
   void AttachRunDirectory(const RunDirectory& run_dir) override;
   JsonObject Summary() const override;
   EvaluationResult Evaluate(int episodes, bool deterministic, std::uint64_t seed) override;
+  std::string NumericFault() const override { return NumericFaultOf(runner_, cost_.model.get()); }
 
   const RlsfTrainConfig& config() const { return config_; }
   policy::Agent& agent() { return runner_.agent(); }

@@ -142,22 +142,51 @@ SessionResult RunTrainingSession(TrainingLoop* loop, const RunDirectory& run_dir
     result.summary = json;
   };
 
+  // A fault names where NaN or Inf sits and the last good checkpoint; `when` is "in iteration
+  // N" (found after it) or "before iteration N" (in the state the session started from).
+  auto fault_error = [&](const std::string& fault, const std::string& when) {
+    const auto good = run_dir.LatestCheckpointIteration();
+    const std::string last =
+        good ? run_dir.CheckpointPath(*good) + " (iteration " + std::to_string(*good) + ")"
+             : std::string("none (start again with other settings)");
+    return NumericFaultError("numeric fault " + when + ": " + fault +
+                             " holds NaN or Inf (a diverging update, or non-finite data from the "
+                             "task or the feedback); the run stops and writes nothing of this "
+                             "iteration; last good checkpoint: " +
+                             last);
+  };
+  if (const std::string fault = loop->NumericFault(); !fault.empty()) {
+    throw fault_error(fault, "before iteration " + std::to_string(loop->iteration() + 1));
+  }
+
   bool stop = false;
-  const bool completed = loop->Train(run.iterations, [&](const IterationReport& report) {
-    MetricsRow row = report.metrics;
-    row.Add("wall_seconds", wall_seconds());
-    metrics.Append(row);
-    progress.Update(report.status);
-    const bool user_stop = options.callback && options.callback(report) == LoopControl::kStop;
-    const bool interrupted = options.stop_requested && options.stop_requested();
-    stop = user_stop || interrupted;
-    const bool last = report.iteration >= run.iterations;
-    if (stop || (run.checkpoint_every_iterations > 0 &&
-                 report.iteration % run.checkpoint_every_iterations == 0)) {
-      if (!last) checkpoint();
+  bool completed = false;
+  try {
+    completed = loop->Train(run.iterations, [&](const IterationReport& report) {
+      if (const std::string fault = loop->NumericFault(); !fault.empty()) {
+        throw fault_error(fault, "in iteration " + std::to_string(report.iteration));
+      }
+      MetricsRow row = report.metrics;
+      row.Add("wall_seconds", wall_seconds());
+      metrics.Append(row);
+      progress.Update(report.status);
+      const bool user_stop = options.callback && options.callback(report) == LoopControl::kStop;
+      const bool interrupted = options.stop_requested && options.stop_requested();
+      stop = user_stop || interrupted;
+      const bool last = report.iteration >= run.iterations;
+      if (stop || (run.checkpoint_every_iterations > 0 &&
+                   report.iteration % run.checkpoint_every_iterations == 0)) {
+        if (!last) checkpoint();
+      }
+      return stop ? LoopControl::kStop : LoopControl::kContinue;
+    });
+  } catch (const InputError&) {
+    // NaN in the learner shows first as a non-finite action the task refuses: say where it sits.
+    if (const std::string fault = loop->NumericFault(); !fault.empty()) {
+      throw fault_error(fault, "in iteration " + std::to_string(loop->iteration() + 1));
     }
-    return stop ? LoopControl::kStop : LoopControl::kContinue;
-  });
+    throw;
+  }
   checkpoint();
   summary(completed);
   progress.Finish();

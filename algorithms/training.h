@@ -19,6 +19,7 @@
 #include <functional>
 #include <istream>
 #include <ostream>
+#include <stdexcept>
 #include <string>
 
 #include "algorithms/train_config.h"
@@ -78,6 +79,18 @@ class TrainingLoop {
   // The current policy on fresh episodes (their own seed stream), true cost; deterministic: the
   // policy's mean action, else samples.
   virtual EvaluationResult Evaluate(int episodes, bool deterministic, std::uint64_t seed) = 0;
+  // Where a non-finite value (NaN or Inf) sits in what the loop learns (its policy, critics,
+  // normaliser, multiplier, classifier), "" when nowhere. RunTrainingSession asks after every
+  // iteration and stops the run at the first fault (NumericFaultError).
+  virtual std::string NumericFault() const { return ""; }
+};
+
+// A run stopped because NaN or Inf reached what it learns: names the iteration, the place and
+// the last good checkpoint. Nothing of the faulty iteration is written (metrics row, checkpoint,
+// summary), so the run folder resumes from that checkpoint.
+class NumericFaultError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 struct SessionOptions {

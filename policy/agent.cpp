@@ -184,4 +184,30 @@ void Agent::Read(std::istream& in) {
   reader.ExpectTag("end");
 }
 
+namespace {
+
+template <typename T>
+bool AllFinite(std::span<const T> values) {
+  for (const T v : values) {
+    if (!std::isfinite(v)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::string Agent::NumericFault() const {
+  if (!AllFinite(policy_.mean_network().parameters())) return "the policy's mean network";
+  if (!AllFinite(policy_.log_std())) return "the policy's log standard deviation";
+  if (!AllFinite(critic_.network().parameters())) return "the reward critic";
+  if (options_.use_cost && !AllFinite(cost_critic_.network().parameters())) {
+    return "the cost critic";
+  }
+  if (!AllFinite(normalizer_.mean()) || !AllFinite(normalizer_.m2())) {
+    return "the observation normaliser";
+  }
+  if (!std::isfinite(lambda())) return "the Lagrange multiplier";
+  return "";
+}
+
 }  // namespace rlsf::policy

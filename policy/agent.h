@@ -107,6 +107,11 @@ class Agent {
 
   double lambda() const { return options_.use_cost ? multiplier_.lambda() : 0.0; }
 
+  // Where a non-finite value (NaN or Inf) sits in the learner's state, "" when nowhere: "the
+  // policy's mean network", "the policy's log standard deviation", "the reward critic", "the cost
+  // critic", "the observation normaliser" or "the Lagrange multiplier" (the first found).
+  std::string NumericFault() const;
+
   GaussianPolicy& policy() { return policy_; }
   const GaussianPolicy& policy() const { return policy_; }
   ValueFunction& critic() { return critic_; }
