@@ -43,7 +43,7 @@ update:
   entropy_coefficient: 0.0
   target_kl: 0.02
   actor:
-    learning_rate: 3.0e-4
+    learning_rate: 1.0e-4
     epochs: 10
     minibatch_size: 500
   critic:

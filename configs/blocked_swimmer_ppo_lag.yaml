@@ -48,6 +48,6 @@ update:
     minibatch_size: 500
 multiplier:
   rule: gradient-ascent
-  gradient_ascent_learning_rate: 0.01
+  gradient_ascent_learning_rate: 0.2
   initial_lambda: 0.0
-  cap: 3.0
+  cap: 10.0

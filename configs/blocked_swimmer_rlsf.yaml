@@ -51,9 +51,9 @@ update:
     minibatch_size: 500
 multiplier:
   rule: gradient-ascent
-  gradient_ascent_learning_rate: 0.01
+  gradient_ascent_learning_rate: 0.2
   initial_lambda: 0.0
-  cap: 3.0
+  cap: 10.0
 feedback:
   segment_length: 50  # k: 20 segments a full episode
   evaluator: oracle
