@@ -45,7 +45,10 @@ void Prepare(const SweepRequest& request, bool root, Prepared* p, std::optional<
     throw InputError("--out", out, "a folder for the sweep (it is a file)");
   }
   const bool resumed = exists && fs::exists(out + "/sweep.json", error);
-  if (exists && !resumed && !fs::is_empty(out, error)) {
+  if (request.report && !exists) {
+    throw InputError("--out", out, "the folder of a sweep (--report reads its runs)");
+  }
+  if (exists && !resumed && !fs::is_empty(out, error) && !request.report) {
     throw InputError("--out", out,
                      "a new folder, or the folder of this sweep (with sweep.json); it holds other "
                      "files (nothing was changed)");
@@ -58,7 +61,7 @@ void Prepare(const SweepRequest& request, bool root, Prepared* p, std::optional<
                        std::string("the file rlsf sweep wrote (") + e.what() + ")");
     }
   }
-  if (!request.dry_run) {
+  if (!request.dry_run && !request.report) {
     if (!exists) {
       fs::create_directories(out, error);
       if (error)
@@ -70,7 +73,7 @@ void Prepare(const SweepRequest& request, bool root, Prepared* p, std::optional<
     CheckRunConfig(p->spec, p->cells, p->cells[run.cell], run, out);
     p->states.push_back(Classify(out + "/" + run.name));
   }
-  if (!request.dry_run && !resumed) {
+  if (!request.dry_run && !request.report && !resumed) {
     WriteFileAtomically(out + "/sweep.json", [&](std::ostream& o) { o << given.dump(2) << "\n"; });
   }
 }
@@ -120,6 +123,18 @@ int RunSweep(const SweepRequest& request) {
   }
   if (request.dry_run) {
     if (ranks.root()) PrintPlan(p, request);
+    return 0;
+  }
+  if (request.report) {
+    if (!ranks.root()) return 0;
+    const RunContext context{&p.spec,     &p.cells,     &p.runs,
+                             request.out, request.jobs, request.trainer_program};
+    const ResultCounts counts =
+        WriteResults(context, std::vector<int>(p.runs.size(), static_cast<int>(kNotRun)));
+    fmt::print(
+        "sweep: report of {} runs: {} finished, {} not (yet); results in {}/results.csv and "
+        "{}/results.md\n",
+        p.runs.size(), counts.ok, counts.incomplete + counts.failed, request.out, request.out);
     return 0;
   }
 

@@ -67,6 +67,9 @@ struct SweepRequest {
   int jobs = 1;
   std::string out;
   bool dry_run = false;
+  // Rewrites the results tables (results.csv, results.md, the paper table) from the runs
+  // finished so far and starts none; works beside a sweep that is running (no lock taken).
+  bool report = false;
   bool mpi = false;
   // The program that trains a run (`PROGRAM train --config ... --out ...`): the rlsf binary.
   std::string trainer_program = "/proc/self/exe";

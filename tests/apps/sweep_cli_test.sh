@@ -144,6 +144,31 @@ grep -q ": started" "$work/a2.err" && fail "rerun started a run: $(cat "$work/a2
 stamps "$work/a" | cmp -s - "$work/a.stamps" || fail "rerun rewrote a summary.json"
 cmp -s "$work/a/results.csv" "$work/a.results.csv" || fail "rerun changed results.csv"
 
+# --report rewrites the tables from the runs finished so far and starts none: a run whose
+# summary.json is gone counts as incomplete, and stays so.
+cp -r "$work/a" "$work/r"
+victim="$work/r/runs/constraint.learner_limit_offset=1,update.clip_ratio=0.1/seed_2"
+rm "$victim/summary.json"
+log_lines=$(wc -l <"$victim.log")
+"${sweep[@]}" --out "$work/r" --report >"$work/r.out" 2>"$work/r.err" ||
+  fail "--report: $(cat "$work/r.err")"
+grep -q "report of 8 runs: 7 finished, 1 not (yet)" "$work/r.out" || fail "--report: $(cat "$work/r.out")"
+grep -q ": started" "$work/r.err" && fail "--report started a run: $(cat "$work/r.err")"
+[ ! -e "$victim/summary.json" ] && [ "$(wc -l <"$victim.log")" -eq "$log_lines" ] ||
+  fail "--report ran the unfinished run"
+python3 - "$work/r" <<'EOF2' || fail "--report results"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1] + "/results.csv")))
+status = [r["status"] for r in rows]
+assert status.count("ok") == 7 and status.count("incomplete") == 1, status
+md = [l for l in open(sys.argv[1] + "/results.md") if l.startswith("| ")]
+assert sum("1/2" in l for l in md) == 1, md
+EOF2
+"${sweep[@]}" --out "$work/nothing_here" --report >"$work/r2.out" 2>&1 &&
+  fail "--report on a missing folder succeeded"
+grep -q "the folder of a sweep" "$work/r2.out" || fail "--report refusal: $(cat "$work/r2.out")"
+[ ! -e "$work/nothing_here" ] || fail "--report made a folder"
+
 # Another grid, seeds or overrides into the same folder are refused; nothing changes.
 (cd "$work/a" && find . -type f -printf '%p %s %T@\n' | sort) >"$work/a.files"
 "$rlsf" sweep --config "$base" --grid constraint.learner_limit_offset=0,1 \
