@@ -2,7 +2,6 @@ import sys
 
 import matplotlib
 import matplotlib.pyplot as plt
-
 import rlsf
 
 matplotlib.use("Agg")

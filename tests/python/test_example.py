@@ -12,7 +12,7 @@ def test_the_readme_example_runs_and_plots(tmp_path, source_dir):
     readme = (source_dir / "README.md").read_text()
     blocks = re.findall(r"```python\n(.*?)```", readme, flags=re.S)
     assert code in blocks, "the README's Python example is not python/examples/train_point_circle.py"
-    assert len(code.strip().splitlines()) <= 22
+    assert len(code.strip().splitlines()) <= 20
     out = tmp_path / "example"
     done = subprocess.run([sys.executable, str(example), str(out), "3"], cwd=source_dir,
                           env=dict(os.environ), capture_output=True, text=True, timeout=300)

@@ -3,6 +3,7 @@ stopping, read_run and the errors."""
 
 import csv
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -93,3 +94,24 @@ def test_ctrl_c_stops_with_a_checkpoint_then_raises(tmp_path):
     assert run["summary"]["iterations"] == 2 and run["summary"]["finished"] is False
     assert [p.name for p in (tmp_path / "run" / "checkpoints").iterdir()] == [
         "iteration_00000002.ckpt"]
+
+
+def test_read_run_gives_a_dataframe_when_pandas_imports(tmp_path, monkeypatch):
+    import types
+    made = {}
+
+    class FakeFrame(dict):
+        def __init__(self, columns):
+            super().__init__(columns)
+            self.attrs = {}
+            made["frame"] = self
+
+    pandas = types.ModuleType("pandas")
+    pandas.DataFrame = FakeFrame
+    monkeypatch.setitem(sys.modules, "pandas", pandas)
+    rlsf.train({"algorithm": "ppo", "env": {"name": "pendulum", "num_envs": 1,
+                                            "steps_per_env": 200}, "threads": 1},
+               overrides={"run.iterations": 2}, out=tmp_path / "run")
+    frame = rlsf.read_run(tmp_path / "run")
+    assert frame is made["frame"] and np.array_equal(frame["iteration"], [1, 2])
+    assert frame.attrs["summary"]["iterations"] == 2 and "summary" not in frame
