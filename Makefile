@@ -3,7 +3,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: deps configure build python run test bench format clean
+.PHONY: deps test-deps configure build python run test bench format clean
 
 deps:
 	bash scripts/install-deps.sh
@@ -32,7 +32,11 @@ run: deps build
 	$(BUILD_DIR)/rlsf cost-map --run $(RUN_DIR)/rlsf --out $(RUN_DIR)/cost_map.png
 	$(BUILD_DIR)/rlsf compare --runs $(RUN_DIR)/ppo_lagrangian $(RUN_DIR)/rlsf
 
-test: deps build
+# The tests also need the browser of the labelling page's real-browser test (test-deps).
+test-deps:
+	bash scripts/install-deps.sh --test
+
+test: deps test-deps build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
 bench: deps build

@@ -16,6 +16,12 @@ packages=(
   nodejs
 )
 
+# `--test` (make test): also what the real-browser test of the labelling page drives (headless
+# chromium through chromedriver and selenium; tests/web/browser_test.py).
+if [ "${1:-}" = "--test" ]; then
+  packages+=(chromium chromium-driver python3-selenium)
+fi
+
 missing=()
 for p in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q '^install ok installed$'; then

@@ -22,3 +22,13 @@ if(TARGET rlsf AND RLSF_WITH_WEB AND RLSF_NODE_EXECUTABLE)
                                         $<TARGET_FILE:rlsf> ${RLSF_NODE_EXECUTABLE})
   set_tests_properties(web_page_script PROPERTIES TIMEOUT 120)
 endif()
+
+# The page in a real browser: headless chromium through chromedriver and selenium (installed by
+# `scripts/install-deps.sh --test`, which `make test` runs), clicking and typing labels.
+find_program(RLSF_CHROMIUM NAMES chromium)
+find_program(RLSF_CHROMEDRIVER NAMES chromedriver)
+if(TARGET rlsf AND RLSF_WITH_WEB AND RLSF_CHROMIUM AND RLSF_CHROMEDRIVER)
+  add_test(NAME web_page_browser
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser_test.py $<TARGET_FILE:rlsf>)
+  set_tests_properties(web_page_browser PROPERTIES TIMEOUT 300)
+endif()
