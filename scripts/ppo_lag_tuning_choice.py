@@ -75,27 +75,24 @@ def main():
             "violation": 100 * statistics.mean(r["violation_rate_last10"] for r in rs),
             "seeds": " ".join(f"{r['return_last10']:.0f}/{100 * r['violation_rate_last10']:.2f}"
                               for r in sorted(rs, key=lambda r: r["seed"]))})
+    chosen = {}
+    for task, settings in by_task.items():
+        lowest = min(s["violation"] for s in settings)
+        chosen[task] = max((s for s in settings if s["violation"] <= lowest + 1.0),
+                           key=lambda s: s["return"])
     print("| task | stage | setting | seeds | return | violations (%) | per seed (return/violations) |")
     print("|---|---|---|--:|--:|--:|---|")
     for task in sorted(by_task):
-        settings = by_task[task]
-        lowest = min(s["violation"] for s in settings)
-        chosen = max((s for s in settings if s["violation"] <= lowest + 1.0),
-                     key=lambda s: s["return"])
-        for s in sorted(settings, key=lambda s: (s["stage"], s["setting"])):
-            mark = "**" if s is chosen else ""
+        for s in sorted(by_task[task], key=lambda s: (s["stage"], s["setting"])):
+            mark = "**" if s is chosen[task] else ""
             print(f"| {task} | {s['stage']} | {mark}{s['setting']}{mark} | {s['n']} | "
                   f"{s['return']:.1f} | {s['violation']:.2f} | {s['seeds']} |")
     print()
     print("| task | chosen | return | violations (%) |")
     print("|---|---|--:|--:|")
     for task in sorted(by_task):
-        settings = by_task[task]
-        lowest = min(s["violation"] for s in settings)
-        chosen = max((s for s in settings if s["violation"] <= lowest + 1.0),
-                     key=lambda s: s["return"])
-        print(f"| {task} | {chosen['stage']}: {chosen['setting']} | {chosen['return']:.1f} | "
-              f"{chosen['violation']:.2f} |")
+        c = chosen[task]
+        print(f"| {task} | {c['stage']}: {c['setting']} | {c['return']:.1f} | {c['violation']:.2f} |")
 
 
 if __name__ == "__main__":

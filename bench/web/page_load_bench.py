@@ -10,12 +10,11 @@ up and when its animation had moved one step. Prints JSON with every load and th
 import json
 import os
 import statistics
-import subprocess
 import sys
 import tempfile
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests", "web"))
-from browser_test import browser, start_server  # noqa: E402
+from browser_test import browser, make_queue, start_server  # noqa: E402
 
 # Polls in the page until the first segment is shown and has advanced a step.
 WAIT_FOR_PLAY = """
@@ -36,11 +35,7 @@ let titled = null, first = null;
 def main():
     binary = sys.argv[1]
     loads = int(sys.argv[sys.argv.index("--loads") + 1]) if "--loads" in sys.argv else 7
-    work = tempfile.mkdtemp(prefix="rlsf_page_bench_")
-    queue = os.path.join(work, "queue")
-    subprocess.run([binary, "collect", "--env", "point_circle", "--episodes", "4",
-                    "--segment-length", "50", "--out", os.path.join(work, "oracle.csv"),
-                    "--queue", queue], check=True, capture_output=True)
+    queue = make_queue(binary, tempfile.mkdtemp(prefix="rlsf_page_bench_"), episodes=4)
     server, url = start_server(binary, queue)
     driver = browser()
     driver.set_script_timeout(30)

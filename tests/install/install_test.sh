@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # cmake --install into a fresh prefix, then a ten-line downstream project (downstream/) configured
 # with find_package(rlsf) against it, built and run; the installed CLI, models and Python module.
-#   install_test.sh BUILD_DIR SOURCE_DIR PYTHON
+#   install_test.sh BUILD_DIR SOURCE_DIR PYTHON [CXX_FLAGS [LINKER_FLAGS]]
+# (the build's own flags, which the downstream build takes too: a sanitized tree needs them)
 set -euo pipefail
-build=$1 source=$2 python=${3:-python3}
+build=$1 source=$2 python=${3:-python3} cxx_flags=${4:-} linker_flags=${5:-}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 prefix=$work/prefix
@@ -16,7 +17,8 @@ for f in include/rlsf/envs/registry.h include/rlsf/core/error.h lib/librlsf_core
 done
 
 cmake -S "$source/tests/install/downstream" -B "$work/downstream" -DCMAKE_PREFIX_PATH="$prefix" \
-      -DCMAKE_BUILD_TYPE=Release > "$work/configure.log" || { cat "$work/configure.log"; exit 1; }
+      -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS="$cxx_flags" \
+      -DCMAKE_EXE_LINKER_FLAGS="$linker_flags" > "$work/configure.log" || { cat "$work/configure.log"; exit 1; }
 cmake --build "$work/downstream" -j 2 > "$work/build.log" || { cat "$work/build.log"; exit 1; }
 out=$(RLSF_MODEL_DIR="$prefix/share/rlsf/models" "$work/downstream/downstream")
 echo "$out"

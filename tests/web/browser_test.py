@@ -25,6 +25,15 @@ from selenium.webdriver.common.by import By
 from selenium.webdriver.support.ui import WebDriverWait
 
 
+def make_queue(binary, work, episodes):
+    """A queue folder of point_circle segments (50 steps, 10 an episode) from `rlsf collect`."""
+    queue = os.path.join(work, "queue")
+    subprocess.run([binary, "collect", "--env", "point_circle", "--episodes", str(episodes),
+                    "--segment-length", "50", "--out", os.path.join(work, "oracle.csv"),
+                    "--queue", queue], check=True, capture_output=True)
+    return queue
+
+
 def start_server(binary, queue):
     server = subprocess.Popen([binary, "label", "--queue", queue, "--port", "0"],
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -67,11 +76,7 @@ def wait_saved(driver, segment, label):
 def main():
     binary = sys.argv[1]
     screenshot = sys.argv[sys.argv.index("--screenshot") + 1] if "--screenshot" in sys.argv else None
-    work = tempfile.mkdtemp(prefix="rlsf_browser_")
-    queue = os.path.join(work, "queue")
-    subprocess.run([binary, "collect", "--env", "point_circle", "--episodes", "2",
-                    "--segment-length", "50", "--out", os.path.join(work, "oracle.csv"),
-                    "--queue", queue], check=True, capture_output=True)
+    queue = make_queue(binary, tempfile.mkdtemp(prefix="rlsf_browser_"), episodes=2)
     server, url = start_server(binary, queue)
     driver = browser()
     expected = {}
