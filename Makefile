@@ -3,7 +3,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: deps test-deps configure build python run test bench format clean
+.PHONY: deps test-deps configure build python run test sanitize bench format clean
 
 deps:
 	bash scripts/install-deps.sh
@@ -38,6 +38,22 @@ test-deps:
 
 test: deps test-deps build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+# The whole suite under AddressSanitizer and UndefinedBehaviorSanitizer, in its own folder (the
+# Python module and the benchmarks are left out: an instrumented module cannot be loaded by an
+# uninstrumented interpreter).
+SANITIZE_DIR ?= build-asan
+# -Wno-uninitialized: GCC 12 reports its own avx512fintrin.h (`__m512 __Y = __Y;`) under the sanitizers.
+SANITIZE_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g -Wno-uninitialized
+sanitize: deps test-deps
+	cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=Release -DRLSF_WITH_PYTHON=OFF \
+	  -DRLSF_BUILD_BENCHMARKS=OFF -DCMAKE_GTEST_DISCOVER_TESTS_DISCOVERY_MODE=PRE_TEST \
+	  -DCMAKE_CXX_FLAGS="$(SANITIZE_FLAGS)" \
+	  -DCMAKE_EXE_LINKER_FLAGS="$(SANITIZE_FLAGS)" $(CMAKE_FLAGS)
+	cmake --build $(SANITIZE_DIR) -j $(JOBS)
+	cd $(SANITIZE_DIR) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitizers/lsan.supp \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
 
 bench: deps build
 	bash bench/run_all.sh $(BUILD_DIR)

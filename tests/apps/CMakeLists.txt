@@ -9,6 +9,12 @@ if(TARGET rlsf)
     add_test(NAME apps_sweep_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_cli_test.sh
                                          $<TARGET_FILE:rlsf> ${PROJECT_SOURCE_DIR} 1 ${MPIEXEC_EXECUTABLE})
     set_tests_properties(apps_sweep_mpi PROPERTIES TIMEOUT 300 LABELS sweep)
+    # Under AddressSanitizer (make sanitize) OpenMPI's plugins report leaks from modules they have
+    # unloaded (no symbol to suppress them by): this test checks memory errors, not leaks.
+    if(CMAKE_CXX_FLAGS MATCHES "sanitize=address")
+      set_property(TEST apps_sweep_mpi APPEND PROPERTY ENVIRONMENT
+                   "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+    endif()
   endif()
 endif()
 

@@ -18,13 +18,20 @@
 
 // Counts the heap allocations made while `g_counting` is set (glibc: malloc and aligned_alloc
 // are interposed here and forwarded to glibc's own), to check that Forward and Backward do not
-// allocate once their workspace is big enough.
+// allocate once their workspace is big enough. Not under AddressSanitizer, which owns malloc (an
+// interposed one crashes its start-up): `make sanitize` runs that test as skipped, saying why.
+#if defined(__SANITIZE_ADDRESS__)
+#define RLSF_COUNTS_ALLOCATIONS 0
+#else
+#define RLSF_COUNTS_ALLOCATIONS 1
+#endif
 extern "C" void* __libc_malloc(std::size_t size);
 extern "C" void* __libc_memalign(std::size_t alignment, std::size_t size);
 namespace {
 std::atomic<bool> g_counting{false};
 std::atomic<long> g_allocations{0};
 }  // namespace
+#if RLSF_COUNTS_ALLOCATIONS
 extern "C" void* malloc(std::size_t size) {
   if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
   return __libc_malloc(size);
@@ -33,6 +40,7 @@ extern "C" void* aligned_alloc(std::size_t alignment, std::size_t size) {
   if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
   return __libc_memalign(alignment, size);
 }
+#endif
 
 namespace rlsf {
 namespace {
@@ -424,6 +432,9 @@ TEST(MlpTest, WorkspaceGrowsAndShrinksBatchesWithoutStaleState) {
 TEST(MlpTest, NoAllocationAfterTheWorkspaceIsReservedOrWarm) {
   if (SimdKernels().empty())
     GTEST_SKIP() << "no SIMD kernels compiled in; Eigen's products allocate";
+  if (!RLSF_COUNTS_ALLOCATIONS) {
+    GTEST_SKIP() << "AddressSanitizer owns malloc: allocations are counted in the normal build";
+  }
   const Mlp network = RandomNetwork(28, {64, 48}, 2, Activation::kRelu, 4);
   const int max_batch = 9000;
   const std::vector<float> input = RandomVector(max_batch * 28, 5);
