@@ -1,6 +1,7 @@
 #include "algorithms/lagrangian_steps.h"
 
-#include <cmath>
+#include <Eigen/Core>
+
 #include <limits>
 #include <utility>
 #include <vector>
@@ -134,11 +135,9 @@ std::string NumericFaultOf(const AgentRunner& runner, const cost_learning::CostM
                            const std::string& model_name) {
   std::string fault = runner.agent().NumericFault();
   if (fault.empty() && model != nullptr) {
-    std::vector<double> parameters(static_cast<std::size_t>(model->num_parameters()));
-    model->GetParameters(parameters);
-    for (const double p : parameters) {
-      if (!std::isfinite(p)) return model_name;
-    }
+    Eigen::VectorXd parameters(model->num_parameters());
+    model->GetParameters(std::span<double>(parameters.data(), parameters.size()));
+    if (!parameters.allFinite()) return model_name;
   }
   return fault;
 }

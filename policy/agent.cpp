@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Core>
+
 #include <algorithm>
 #include <cmath>
 #include <istream>
@@ -188,10 +190,9 @@ namespace {
 
 template <typename T>
 bool AllFinite(std::span<const T> values) {
-  for (const T v : values) {
-    if (!std::isfinite(v)) return false;
-  }
-  return true;
+  return Eigen::Map<const Eigen::Array<T, Eigen::Dynamic, 1>>(
+             values.data(), static_cast<Eigen::Index>(values.size()))
+      .allFinite();
 }
 
 }  // namespace

@@ -11,6 +11,8 @@
 #include <pybind11/pybind11.h>
 
 #include <cstddef>
+#include <cstring>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -26,6 +28,15 @@ namespace py = pybind11;
 template <typename T>
 py::array_t<T, py::array::c_style> CheckedArray(const py::handle& value, const std::string& what,
                                                 const std::vector<py::ssize_t>& shape);
+
+// A new numpy array holding a copy of `values`, of shape `shape` (empty: one dimension).
+template <typename T>
+py::array_t<T> CopyOf(std::span<const T> values, std::vector<py::ssize_t> shape = {}) {
+  if (shape.empty()) shape = {static_cast<py::ssize_t>(values.size())};
+  py::array_t<T> out(std::move(shape));
+  if (!values.empty()) std::memcpy(out.mutable_data(), values.data(), values.size_bytes());
+  return out;
+}
 
 // "(3, 4)"; -1 entries print as "n".
 std::string ShapeText(const std::vector<py::ssize_t>& shape);

@@ -59,13 +59,6 @@ void AddSegment(FeedbackSet& feedback, const py::handle& features, bool unsafe,
                       unsafe, costs);
 }
 
-template <typename T>
-py::array_t<T> CopyOf(std::span<const T> values, std::vector<py::ssize_t> shape) {
-  py::array_t<T> out(std::move(shape));
-  if (!values.empty()) std::memcpy(out.mutable_data(), values.data(), values.size_bytes());
-  return out;
-}
-
 // A fitted (or loaded) model with its threshold and the report of its fit.
 class PyCostModel {
  public:
@@ -85,9 +78,7 @@ class PyCostModel {
     const py::ssize_t n = rows.shape(0);
     py::array_t<bool> c_hat(n);
     for (py::ssize_t i = 0; i < n; ++i) *c_hat.mutable_data(i) = prediction.c_hat[i] != 0;
-    return py::make_tuple(
-        CopyOf<float>(std::span<const float>(prediction.p_safe), std::vector<py::ssize_t>{n}),
-        c_hat);
+    return py::make_tuple(CopyOf<float>(prediction.p_safe), c_hat);
   }
 
   void Save(const std::string& path) const { cost_learning::SaveCostModel(saved_, path); }

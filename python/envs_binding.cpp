@@ -47,12 +47,6 @@ py::dict SpecDict(const envs::Spec& spec) {
   return d;
 }
 
-py::array_t<double> CopyOf(std::span<const double> values) {
-  py::array_t<double> out(static_cast<py::ssize_t>(values.size()));
-  if (!values.empty()) std::memcpy(out.mutable_data(), values.data(), values.size_bytes());
-  return out;
-}
-
 // One episode at a time.
 class Env {
  public:
@@ -79,7 +73,7 @@ class Env {
     running_ = true;
     py::dict info;
     info["episode"] = episode_ - 1;
-    return py::make_tuple(CopyOf(observation), info);
+    return py::make_tuple(CopyOf<double>(observation), info);
   }
 
   py::tuple Step(const py::handle& action) {
@@ -95,9 +89,9 @@ class Env {
     py::dict info;
     info["cost"] = transition_.true_cost(envs::TrueCostAccess::Grant());
     if (!transition_.extra_features.empty()) {
-      info["extra_features"] = CopyOf(transition_.extra_features);
+      info["extra_features"] = CopyOf<double>(transition_.extra_features);
     }
-    return py::make_tuple(CopyOf(transition_.observation), transition_.reward,
+    return py::make_tuple(CopyOf<double>(transition_.observation), transition_.reward,
                           transition_.terminated, transition_.truncated, info);
   }
 
@@ -239,12 +233,11 @@ class VectorEnv {
 // `num_envs` slots and one thread: what a Python rollout of the same seed must equal bit for bit.
 py::dict ReferenceRollout(const std::string& task, std::uint64_t seed, int num_envs,
                           const py::handle& actions) {
-  std::unique_ptr<envs::Environment> env = envs::MakeEnvironment(task, "task");
-  const envs::Spec& spec = env->spec();
+  VectorCore core(task, num_envs, 1, seed);
+  const envs::Spec& spec = core.env->spec();
+  envs::VectorEnv& vec = core.vec;
   const auto checked = CheckedArray<double>(actions, "actions", {-1, num_envs, spec.action_dim});
   const py::ssize_t steps = checked.shape(0);
-  ThreadPool pool(1);
-  envs::VectorEnv vec(*env, num_envs, seed, &pool);
   const py::ssize_t n = num_envs;
   const py::ssize_t d = spec.obs_dim;
   py::array_t<double> first({n, d});

@@ -43,6 +43,18 @@ template <typename T>
 py::array_t<T, py::array::c_style> CheckedArray(const py::handle& value, const std::string& what,
                                                 const std::vector<py::ssize_t>& shape) {
   using Checked = py::array_t<T, py::array::c_style>;
+  const auto shape_matches = [&](const py::array& a) {
+    if (a.ndim() != static_cast<py::ssize_t>(shape.size())) return false;
+    for (std::size_t i = 0; i < shape.size(); ++i) {
+      if (shape[i] >= 0 && a.shape(static_cast<py::ssize_t>(i)) != shape[i]) return false;
+    }
+    return true;
+  };
+  // The fast path: one type check (dtype and layout) and the shape.
+  if (py::isinstance<Checked>(value)) {
+    const auto checked = py::reinterpret_borrow<Checked>(value);
+    if (shape_matches(checked)) return checked;
+  }
   py::array array;
   if (py::isinstance<py::array>(value)) {
     array = py::reinterpret_borrow<py::array>(value);
@@ -55,12 +67,9 @@ py::array_t<T, py::array::c_style> CheckedArray(const py::handle& value, const s
     }
   }
   const bool dtype_ok = py::isinstance<py::array_t<T>>(array);
-  bool shape_ok = dtype_ok && array.ndim() == static_cast<py::ssize_t>(shape.size());
-  for (std::size_t i = 0; shape_ok && i < shape.size(); ++i) {
-    shape_ok = shape[i] < 0 || array.shape(static_cast<py::ssize_t>(i)) == shape[i];
+  if (!dtype_ok || !shape_matches(array)) {
+    ThrowArrayError(array, py::dtype::of<T>(), what, shape, dtype_ok);
   }
-  if (!shape_ok) ThrowArrayError(array, py::dtype::of<T>(), what, shape, dtype_ok);
-  if (py::isinstance<Checked>(array)) return py::reinterpret_borrow<Checked>(array);
   return Checked::ensure(array);  // the same values, made contiguous
 }
 

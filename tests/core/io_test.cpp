@@ -6,8 +6,6 @@
 
 #include <csignal>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include "core/error.h"
@@ -16,13 +14,6 @@
 
 namespace rlsf {
 namespace {
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 // Lowers the file-size limit for its lifetime.
 class FileSizeLimit {
@@ -60,9 +51,9 @@ class IoTest : public ::testing::Test {
 TEST_F(IoTest, WritesAndReplacesWholeFiles) {
   const std::string path = (dir_ / "a.txt").string();
   WriteFileAtomically(path, [](std::ostream& out) { out << "first"; });
-  EXPECT_EQ(Slurp(path), "first");
+  EXPECT_EQ(ReadTextFile(path), "first");
   WriteFileAtomically(path, [](std::ostream& out) { out << "second"; });
-  EXPECT_EQ(Slurp(path), "second");
+  EXPECT_EQ(ReadTextFile(path), "second");
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir_), {}), 1);
 }
 
@@ -79,7 +70,7 @@ TEST_F(IoTest, AFullDiskIsAClearErrorAndKeepsThePreviousFile) {
     EXPECT_NE(message.find(path), std::string::npos) << message;
     EXPECT_NE(message.find("room"), std::string::npos) << message;
   }
-  EXPECT_EQ(Slurp(path), previous);  // whole, as it was
+  EXPECT_EQ(ReadTextFile(path), previous);  // whole, as it was
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir_), {}), 1)
       << "a temporary file was left behind";
 }
@@ -96,7 +87,7 @@ TEST_F(IoTest, AFullDiskLeavesTheLastCheckpointLoadable) {
   } catch (const InputError&) {
   }
   EXPECT_EQ(run.LatestCheckpointIteration(), 1);
-  EXPECT_EQ(Slurp(run.CheckpointPath(1)), std::string(2000, 'a'));
+  EXPECT_EQ(ReadTextFile(run.CheckpointPath(1)), std::string(2000, 'a'));
 }
 
 }  // namespace
