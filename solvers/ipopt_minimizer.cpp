@@ -206,76 +206,78 @@ class IpoptMinimizer : public Backend {
 
  protected:
   void DoMinimize(const Options& options, const Problem& problem, Eigen::VectorXd* x,
-                  Summary* summary) const override {
-    Evaluator evaluator(options, problem);
-    Ipopt::SmartPtr<Nlp> nlp = new Nlp(problem, &evaluator, x);
-    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
-    Ipopt::OptionsList& list = *app->Options();
-    list.SetStringValue("sb", "yes");  // no banner
-    list.SetIntegerValue("print_level", options.verbosity > 0
-                                            ? std::max(options.ipopt.print_level, 5)
-                                            : options.ipopt.print_level);
-    list.SetStringValue("hessian_approximation", options.ipopt.hessian_approximation);
-    list.SetIntegerValue("limited_memory_max_history", options.lbfgs.memory);
-    list.SetStringValue("linear_solver", options.ipopt.linear_solver);
-    list.SetStringValue("mu_strategy", options.ipopt.mu_strategy);
-    if (options.ipopt.linear_solver == "mumps") {
-      list.SetIntegerValue("mumps_pivot_order", options.ipopt.mumps_pivot_order);
-    }
-    list.SetIntegerValue("max_iter", options.max_iterations);
-    list.SetNumericValue("tol", options.gradient_tolerance);
-    list.SetNumericValue("constr_viol_tol", options.constraint_tolerance);
-    // Ipopt relaxes bounds and constraints by this factor; keep it inside our feasibility test.
-    list.SetNumericValue("bound_relax_factor", 0.01 * options.constraint_tolerance);
-
-    Ipopt::ApplicationReturnStatus status = app->Initialize();
-    if (status == Ipopt::Solve_Succeeded) status = app->OptimizeTNLP(nlp);
-
-    summary->iterations = nlp->iterations();
-    summary->evaluations = evaluator.evaluations();
-    summary->native_status = static_cast<int>(status);
-    summary->native_status_name = StatusName(status);
-    summary->message = fmt::format("Ipopt returned {}", StatusName(status));
-    if (nlp->finalized() && problem.IsConstrained() && nlp->multipliers().allFinite()) {
-      const int m_in = problem.NumInequalityConstraints();
-      summary->inequality_multipliers = nlp->multipliers().head(m_in);
-      summary->equality_multipliers = nlp->multipliers().tail(problem.NumEqualityConstraints());
-      summary->multiplier_source = MultiplierSource::kBackend;
-    }
-    if (evaluator.failed() && evaluator.last_finite_x().size() == x->size()) {
-      *x = evaluator.last_finite_x();
-    }
-    if (evaluator.ReportStop(summary)) {
-      summary->multiplier_source = MultiplierSource::kNone;
-      return;
-    }
-    switch (status) {
-      case Ipopt::Solve_Succeeded:
-      case Ipopt::Solved_To_Acceptable_Level:
-      case Ipopt::Feasible_Point_Found:
-        summary->termination = TerminationType::kConvergence;
-        break;
-      case Ipopt::Infeasible_Problem_Detected:
-        summary->termination = TerminationType::kInfeasible;
-        break;
-      case Ipopt::Maximum_Iterations_Exceeded:
-        summary->termination = TerminationType::kMaxIterations;
-        break;
-      case Ipopt::Maximum_CpuTime_Exceeded:
-        summary->termination = TerminationType::kTimeLimit;
-        break;
-      case Ipopt::Invalid_Number_Detected:
-        summary->termination = TerminationType::kNumericalFailure;
-        break;
-      default:
-        summary->termination = TerminationType::kFailure;
-        break;
-    }
-    if (summary->termination != TerminationType::kConvergence) {
-      summary->multiplier_source = MultiplierSource::kNone;
-    }
-  }
+                  Summary* summary) const override;
 };
+
+void IpoptMinimizer::DoMinimize(const Options& options, const Problem& problem, Eigen::VectorXd* x,
+                                Summary* summary) const {
+  Evaluator evaluator(options, problem);
+  Ipopt::SmartPtr<Nlp> nlp = new Nlp(problem, &evaluator, x);
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  Ipopt::OptionsList& list = *app->Options();
+  list.SetStringValue("sb", "yes");  // no banner
+  list.SetIntegerValue("print_level", options.verbosity > 0 ? std::max(options.ipopt.print_level, 5)
+                                                            : options.ipopt.print_level);
+  list.SetStringValue("hessian_approximation", options.ipopt.hessian_approximation);
+  list.SetIntegerValue("limited_memory_max_history", options.lbfgs.memory);
+  list.SetStringValue("linear_solver", options.ipopt.linear_solver);
+  list.SetStringValue("mu_strategy", options.ipopt.mu_strategy);
+  if (options.ipopt.linear_solver == "mumps") {
+    list.SetIntegerValue("mumps_pivot_order", options.ipopt.mumps_pivot_order);
+  }
+  list.SetIntegerValue("max_iter", options.max_iterations);
+  list.SetNumericValue("tol", options.gradient_tolerance);
+  list.SetNumericValue("constr_viol_tol", options.constraint_tolerance);
+  // Ipopt relaxes bounds and constraints by this factor; keep it inside our feasibility test.
+  list.SetNumericValue("bound_relax_factor", 0.01 * options.constraint_tolerance);
+
+  Ipopt::ApplicationReturnStatus status = app->Initialize();
+  if (status == Ipopt::Solve_Succeeded) status = app->OptimizeTNLP(nlp);
+
+  summary->iterations = nlp->iterations();
+  summary->evaluations = evaluator.evaluations();
+  summary->native_status = static_cast<int>(status);
+  summary->native_status_name = StatusName(status);
+  summary->message = fmt::format("Ipopt returned {}", StatusName(status));
+  if (nlp->finalized() && problem.IsConstrained() && nlp->multipliers().allFinite()) {
+    const int m_in = problem.NumInequalityConstraints();
+    summary->inequality_multipliers = nlp->multipliers().head(m_in);
+    summary->equality_multipliers = nlp->multipliers().tail(problem.NumEqualityConstraints());
+    summary->multiplier_source = MultiplierSource::kBackend;
+  }
+  if (evaluator.failed() && evaluator.last_finite_x().size() == x->size()) {
+    *x = evaluator.last_finite_x();
+  }
+  if (evaluator.ReportStop(summary)) {
+    summary->multiplier_source = MultiplierSource::kNone;
+    return;
+  }
+  switch (status) {
+    case Ipopt::Solve_Succeeded:
+    case Ipopt::Solved_To_Acceptable_Level:
+    case Ipopt::Feasible_Point_Found:
+      summary->termination = TerminationType::kConvergence;
+      break;
+    case Ipopt::Infeasible_Problem_Detected:
+      summary->termination = TerminationType::kInfeasible;
+      break;
+    case Ipopt::Maximum_Iterations_Exceeded:
+      summary->termination = TerminationType::kMaxIterations;
+      break;
+    case Ipopt::Maximum_CpuTime_Exceeded:
+      summary->termination = TerminationType::kTimeLimit;
+      break;
+    case Ipopt::Invalid_Number_Detected:
+      summary->termination = TerminationType::kNumericalFailure;
+      break;
+    default:
+      summary->termination = TerminationType::kFailure;
+      break;
+  }
+  if (summary->termination != TerminationType::kConvergence) {
+    summary->multiplier_source = MultiplierSource::kNone;
+  }
+}
 
 }  // namespace
 
