@@ -11,9 +11,11 @@ rlsf_add_test(algorithms_good_bad_test SOURCES good_bad_test.cpp DEPS rlsf_algor
 rlsf_add_test(algorithms_learning_test SOURCES learning_test.cpp
               DEPS rlsf_algorithms nlohmann_json::nlohmann_json LABELS learning)
 rlsf_add_test(algorithms_numeric_fault_test SOURCES numeric_fault_test.cpp DEPS rlsf_algorithms)
+rlsf_add_test(algorithms_behaviour_digest_test SOURCES behaviour_digest_test.cpp
+              DEPS rlsf_algorithms)
 foreach(test algorithms_train_config_test algorithms_resume_test algorithms_learning_test
              algorithms_rlsf_test algorithms_random_policy_test algorithms_good_bad_test
-             algorithms_numeric_fault_test)
+             algorithms_numeric_fault_test algorithms_behaviour_digest_test)
   target_compile_definitions(${test} PRIVATE ${rlsf_alg_test_defs})
 endforeach()
 
