@@ -43,3 +43,12 @@ if(TARGET rlsf)
                    "rlsf ${PROJECT_VERSION} (build .*RLSF_WITH_MUJOCO=" $<TARGET_FILE:rlsf> --version)
   set_tests_properties(apps_version PROPERTIES TIMEOUT 30)
 endif()
+
+# A sweep killed with its runs by SIGKILL at random moments and restarted: every run finished
+# once, equal to the uninterrupted sweep's (scripts/sweep_kill_soak.sh; the soak itself is N = 50,
+# this is its short form).
+if(TARGET rlsf)
+  add_test(NAME apps_sweep_kill_soak_short
+           COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/sweep_kill_soak.sh 3 $<TARGET_FILE:rlsf>)
+  set_tests_properties(apps_sweep_kill_soak_short PROPERTIES TIMEOUT 300 LABELS sweep)
+endif()
