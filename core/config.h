@@ -143,7 +143,12 @@ class ScalarField final : public Field {
   }
   ScalarField& Range(T low,
                      T high) requires(!std::is_same_v<T, bool> && !std::is_same_v<T, std::string>) {
-    return Min(low).Max(high);
+    // Not Min(low).Max(high): clang 14 instantiates this body for every T of an explicit
+    // instantiation and refuses the constrained call.
+    min_ = low;
+    max_ = high;
+    min_open_ = max_open_ = false;
+    return *this;
   }
   ScalarField& Above(T bound) requires std::is_same_v<T, double> {
     min_ = bound;
