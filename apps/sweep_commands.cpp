@@ -36,6 +36,8 @@ void AddSweepCommands(CLI::App& app, Action& action) {
   s->add_flag("--dry-run", request->dry_run, "validate and list the runs, write nothing");
   s->add_flag("--report", request->report,
               "write the results tables from the runs finished so far; start none");
+  s->add_option("--earlier-results", request->earlier_results,
+                "an earlier sweep's paper_table.csv: its rows stand for runs not finished here");
   s->add_flag("--mpi", request->mpi, "share the runs among MPI ranks (mpirun / srun)");
   s->callback([&action, request, seeds, seed_base, s] {
     if (s->count("--seeds") > 0) request->seeds = *seeds;

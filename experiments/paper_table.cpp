@@ -1,6 +1,7 @@
 #include "experiments/paper_table.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -97,6 +98,37 @@ PaperRun ReadPaperRun(const std::string& run_path, const OrderedJson& summary) {
   return run;
 }
 
+std::vector<PaperRun> ReadPaperTableCsv(const std::string& path) {
+  static const std::vector<std::string> kColumns = {
+      "task", "method", "seed", "return", "violation_rate", "queries", "env_steps", "wall_seconds"};
+  CsvReader csv(path);
+  if (!csv.Next()) csv.Fail("no header");
+  if (!std::equal(kColumns.begin(), kColumns.end(), csv.cells().begin(), csv.cells().end())) {
+    csv.Fail("a header other than " + fmt::format("{}", fmt::join(kColumns, ",")));
+  }
+  std::vector<PaperRun> rows;
+  while (csv.Next()) {
+    csv.ExpectCells(kColumns.size());
+    const auto figure = [&](std::size_t c) {
+      return csv.cells()[c] == "nan" ? kNaN : csv.Number(c, kColumns[c]);
+    };
+    PaperRun run;
+    run.task = std::string(csv.cells()[0]);
+    run.method = std::string(csv.cells()[1]);
+    if (run.task.empty() || run.method.empty()) csv.Fail("an empty task or method");
+    const double seed = csv.Number(2, "seed");
+    if (seed < 0 || seed != std::floor(seed)) csv.Fail("not a seed", 2, "seed");
+    run.seed = static_cast<std::uint64_t>(seed);
+    run.episode_return = figure(3);
+    run.violation_rate = figure(4);
+    run.queries = figure(5);
+    run.env_steps = figure(6);
+    run.wall_seconds = figure(7);
+    rows.push_back(run);
+  }
+  return rows;
+}
+
 TaskMeasure Measure(double rlsf_return, double ppo_lag_return, double random_return,
                     double rlsf_violation, double ppo_lag_violation) {
   TaskMeasure m;
@@ -129,11 +161,24 @@ void WritePaperTable(const RunContext& context,
   // (task, method) -> the finished runs, and how many runs there are.
   std::map<std::pair<std::string, std::string>, std::vector<PaperRun>> finished;
   std::map<std::pair<std::string, std::string>, int> planned;
+  const std::vector<PaperRun> earlier = context.earlier_results.empty()
+                                            ? std::vector<PaperRun>()
+                                            : ReadPaperTableCsv(context.earlier_results);
+  int from_earlier = 0;
   for (std::size_t r = 0; r < runs.size(); ++r) {
     const Experiment& e = spec.experiments[cells[runs[r].cell].experiment];
     const auto key = std::make_pair(Label(e, "task"), Label(e, "method"));
     ++planned[key];
-    if (!summaries[r]) continue;
+    if (!summaries[r]) {
+      const auto row = std::find_if(earlier.begin(), earlier.end(), [&](const PaperRun& p) {
+        return p.task == key.first && p.method == key.second && p.seed == runs[r].seed;
+      });
+      if (row != earlier.end()) {
+        finished[key].push_back(*row);
+        ++from_earlier;
+      }
+      continue;
+    }
     PaperRun run = ReadPaperRun(context.out + "/" + runs[r].name, *summaries[r]);
     run.task = key.first;
     run.method = key.second;
@@ -171,6 +216,12 @@ void WritePaperTable(const RunContext& context,
         "parallel.\n\n",
         spec.source_path, spec.seed_base,
         spec.seed_base + static_cast<std::uint64_t>(spec.seeds) - 1, kTailIterations);
+    if (from_earlier > 0) {
+      out << fmt::format(
+          "{} of these runs are rows of {} (an earlier sweep of the same files: the same config "
+          "and seed give the same figures, wall time aside), not runs of this folder.\n\n",
+          from_earlier, context.earlier_results);
+    }
     out << "| task | method | return | violation rate | queries | env steps | wall s | n |\n"
         << "|---|---|--:|--:|--:|--:|--:|--:|\n";
     for (const std::string& task : tasks) {

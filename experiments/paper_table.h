@@ -36,6 +36,10 @@ struct PaperRun {
 // InputError naming metrics.csv when it cannot be read or has no rows.
 PaperRun ReadPaperRun(const std::string& run_path, const OrderedJson& summary);
 
+// The rows of a paper_table.csv (WritePaperTable's format; "nan" where a figure is missing).
+// InputError naming the file, line and column of a malformed one.
+std::vector<PaperRun> ReadPaperTableCsv(const std::string& path);
+
 // The measure for one task: seed means of RLSF, PPO-Lagrangian and the random policy.
 struct TaskMeasure {
   double normalised_return = 0.0;
@@ -46,7 +50,8 @@ TaskMeasure Measure(double rlsf_return, double ppo_lag_return, double random_ret
                     double rlsf_violation, double ppo_lag_violation);
 
 // paper_table.csv and paper_table.md in context.out; summaries by run index (nullopt: the run did
-// not finish).
+// not finish). With context.earlier_results, a run that has not finished takes the row of that
+// file with its task, method and seed, when there is one; paper_table.md says how many did.
 void WritePaperTable(const RunContext& context,
                      const std::vector<std::optional<OrderedJson>>& summaries);
 

@@ -34,6 +34,7 @@ struct RunContext {
   std::string out;
   int jobs = 1;
   std::string program = "/proc/self/exe";  // the trainer (SweepRequest::trainer_program)
+  std::string earlier_results;             // SweepRequest::earlier_results
 };
 
 // Runs `mine` (indices into *context.runs); returns the outcomes by run index (kNotRun for the

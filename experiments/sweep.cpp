@@ -13,6 +13,7 @@
 #include "core/io.h"
 #include "core/thread_pool.h"
 #include "experiments/ranks.h"
+#include "experiments/paper_table.h"
 #include "experiments/results.h"
 #include "experiments/run_state.h"
 #include "experiments/scheduler.h"
@@ -36,6 +37,13 @@ void Prepare(const SweepRequest& request, bool root, Prepared* p, std::optional<
   p->cells = Cells(p->spec);
   p->runs = Runs(p->spec, p->cells);
   ValidateCells(p->spec, p->cells);
+  if (!request.earlier_results.empty()) {
+    if (p->spec.table != "paper") {
+      throw InputError("--earlier-results", request.earlier_results,
+                       "a sweep with `table: paper` (this one writes the grid table)");
+    }
+    ReadPaperTableCsv(request.earlier_results);  // refused now, before anything is written
+  }
   if (!root) return;
   const std::string& out = request.out;
   const OrderedJson given = SpecJson(p->spec, p->cells, p->runs);
@@ -127,8 +135,13 @@ int RunSweep(const SweepRequest& request) {
   }
   if (request.report) {
     if (!ranks.root()) return 0;
-    const RunContext context{&p.spec,     &p.cells,     &p.runs,
-                             request.out, request.jobs, request.trainer_program};
+    const RunContext context{&p.spec,
+                             &p.cells,
+                             &p.runs,
+                             request.out,
+                             request.jobs,
+                             request.trainer_program,
+                             request.earlier_results};
     const ResultCounts counts =
         WriteResults(context, std::vector<int>(p.runs.size(), static_cast<int>(kNotRun)));
     fmt::print(
@@ -145,8 +158,13 @@ int RunSweep(const SweepRequest& request) {
     const int share = std::max(1, ThreadPool::DefaultThreadCount() / std::max(1, request.jobs));
     ::setenv(ThreadPool::kAutoThreadsVariable, std::to_string(share).c_str(), 1);
   }
-  RunContext context{&p.spec,     &p.cells,     &p.runs,
-                     request.out, request.jobs, request.trainer_program};
+  RunContext context{&p.spec,
+                     &p.cells,
+                     &p.runs,
+                     request.out,
+                     request.jobs,
+                     request.trainer_program,
+                     request.earlier_results};
   if (ranks.root()) {
     const auto count = [&](RunState s) { return std::count(p.states.begin(), p.states.end(), s); };
     fmt::print(stderr,

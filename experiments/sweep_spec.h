@@ -70,6 +70,10 @@ struct SweepRequest {
   // Rewrites the results tables (results.csv, results.md, the paper table) from the runs
   // finished so far and starts none; works beside a sweep that is running (no lock taken).
   bool report = false;
+  // A paper_table.csv of an earlier sweep of the same files (`table: paper` only): its rows stand
+  // in the paper table for the runs that have not finished in this folder (matched by task,
+  // method and seed). Empty: none.
+  std::string earlier_results;
   bool mpi = false;
   // The program that trains a run (`PROGRAM train --config ... --out ...`): the rlsf binary.
   std::string trainer_program = "/proc/self/exe";

@@ -99,7 +99,7 @@ TEST(WritePaperTable, RowsTaskByMethodAndTheMeasure) {
     WriteRun(out + "/" + runs[r].name, 10, runs[r].name.find("rlsf") != std::string::npos);
     summaries[r] = done;
   }
-  const RunContext context{&spec, &cells, &runs, out, 1, "rlsf"};
+  const RunContext context{&spec, &cells, &runs, out, 1, "rlsf", ""};
   WritePaperTable(context, summaries);
   const std::string csv = Read(out + "/paper_table.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
@@ -117,7 +117,57 @@ TEST(WritePaperTable, RowsTaskByMethodAndTheMeasure) {
   EXPECT_NE(md.find("| t | uniform random policy |"), std::string::npos) << md;
   // Every method at 5.5: R_ppo_lag = R_random, so the normalised return is not a number here.
   EXPECT_NE(md.find("measured tasks meet the bar"), std::string::npos) << md;
+
+  // An earlier sweep's rows stand for the run that did not finish here (rlsf seed 2), and only
+  // for it: the finished runs keep their own figures; a row of another seed is not used.
+  const std::string earlier = out + "_earlier.csv";
+  std::ofstream(earlier) << "task,method,seed,return,violation_rate,queries,env_steps,"
+                            "wall_seconds\nt,rlsf,2,7.5,nan,40,10000,9\nt,rlsf,1,99,0,0,1,1\n"
+                            "t,rlsf,3,99,0,0,1,1\n";
+  const RunContext with_earlier{&spec, &cells, &runs, out, 1, "rlsf", earlier};
+  WritePaperTable(with_earlier, summaries);
+  const std::string merged = Read(out + "/paper_table.csv");
+  EXPECT_NE(merged.find("\nt,rlsf,1,5.5,0.055"), std::string::npos) << merged;
+  EXPECT_NE(merged.find("\nt,rlsf,2,7.5,nan,40,10000,9\n"), std::string::npos) << merged;
+  EXPECT_EQ(merged.find("t,rlsf,3,"), std::string::npos) << merged;
+  const std::string merged_md = Read(out + "/paper_table.md");
+  EXPECT_NE(merged_md.find("1 of these runs are rows of " + earlier), std::string::npos)
+      << merged_md;
+  EXPECT_NE(merged_md.find("| t | RLSF (novelty) | 6.5 ± 1.414 |"), std::string::npos) << merged_md;
+  EXPECT_NE(merged_md.find("| 2/2 |"), std::string::npos) << merged_md;
   fs::remove_all(out);
+  fs::remove(earlier);
+}
+
+TEST(ReadPaperTableCsv, RowsAndTheErrorsThatNameTheirPlace) {
+  const std::string path =
+      (fs::temp_directory_path() / ("rlsf_paper_csv_" + std::to_string(::getpid()))).string();
+  const std::string header =
+      "task,method,seed,return,violation_rate,queries,env_steps,wall_seconds\n";
+  std::ofstream(path) << header << "hopper,rlsf,3,1.5,0.25,nan,800000,60\n";
+  const std::vector<PaperRun> rows = ReadPaperTableCsv(path);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].task, "hopper");
+  EXPECT_EQ(rows[0].method, "rlsf");
+  EXPECT_EQ(rows[0].seed, 3u);
+  EXPECT_EQ(rows[0].episode_return, 1.5);
+  EXPECT_EQ(rows[0].violation_rate, 0.25);
+  EXPECT_TRUE(std::isnan(rows[0].queries));
+  EXPECT_EQ(rows[0].env_steps, 800000.0);
+  const auto error = [&](const std::string& text) {
+    std::ofstream(path) << text;
+    try {
+      ReadPaperTableCsv(path);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error("task,method\n").find("a header other than task,method,seed"), std::string::npos);
+  EXPECT_NE(error(header + "hopper,rlsf,1.5,1,0,0,1,1\n").find("seed"), std::string::npos);
+  EXPECT_NE(error(header + "hopper,rlsf,1,fast,0,0,1,1\n").find(":2"), std::string::npos);
+  EXPECT_NE(error(header + "hopper,rlsf,1,1,0\n").find(":2"), std::string::npos);
+  fs::remove(path);
 }
 
 }  // namespace

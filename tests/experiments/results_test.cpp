@@ -48,7 +48,7 @@ TEST(WriteResults, FinishedRunsAreAveragedTheOthersListed) {
   summary(1,
           R"({"finished": true, "episode_return": 3.0, "episode_cost": 2, "violation_rate": 0.3})");
   summary(2, R"({"finished": false, "episode_return": 100.0})");  // interrupted
-  const RunContext context{&spec, &cells, &runs, out, 1, "rlsf"};
+  const RunContext context{&spec, &cells, &runs, out, 1, "rlsf", ""};
   const ResultCounts counts = WriteResults(context, {kOk, kOk, kInterrupted, kFailed});
   EXPECT_EQ(counts.ok, 2);
   EXPECT_EQ(counts.failed, 1);
