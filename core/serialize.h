@@ -3,6 +3,7 @@
 // (little-endian, as every supported machine is). A reader throws InputError, naming what it was
 // reading, on a truncated stream or an unexpected tag: never a crash, never a silent default.
 
+#include <algorithm>
 #include <cstdint>
 #include <istream>
 #include <ostream>
@@ -63,14 +64,23 @@ class BinaryReader {
     if (!in_) Truncated(field);
     return value;
   }
+  // The elements are read a block at a time, so that memory grows with what the stream holds: a
+  // corrupt size field is a truncated stream, not an allocation of its size.
   template <typename T>
   std::vector<T> Vector(const char* field, std::uint64_t max_size = 1ULL << 34) {
     const auto size = Pod<std::uint64_t>(field);
     if (size > max_size) Corrupt(field, std::to_string(size) + " elements");
-    std::vector<T> values(size);
-    in_.read(reinterpret_cast<char*>(values.data()),
-             static_cast<std::streamsize>(size * sizeof(T)));
-    if (!in_) Truncated(field);
+    constexpr std::uint64_t kBlock = (std::uint64_t{1} << 20) / sizeof(T) + 1;  // about 1 MiB
+    std::vector<T> values;
+    values.reserve(static_cast<std::size_t>(std::min(size, kBlock)));
+    for (std::uint64_t done = 0; done < size;) {
+      const std::uint64_t count = std::min(size - done, kBlock);
+      values.resize(static_cast<std::size_t>(done + count));
+      in_.read(reinterpret_cast<char*>(values.data() + done),
+               static_cast<std::streamsize>(count * sizeof(T)));
+      if (!in_) Truncated(field);
+      done += count;
+    }
     return values;
   }
   std::string String(const char* field, std::uint64_t max_size = 1 << 20) {
