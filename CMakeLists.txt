@@ -23,10 +23,23 @@ option(RLSF_WITH_PYTHON "The rlsf Python module (pybind11)" ON)
 option(RLSF_WERROR "Treat warnings in our code as errors" ON)
 option(RLSF_NATIVE "Compile for this machine's CPU (-march=native)" ON)
 option(BUILD_TESTING "Build the tests" ON)
+# libFuzzer targets of every reader (tests/fuzz; `make fuzz` builds them with clang in build-fuzz).
+option(RLSF_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 if(RLSF_NATIVE)
   add_compile_options(-march=native)
+endif()
+if(RLSF_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "RLSF_FUZZ needs clang (libFuzzer): configure with "
+                        "-DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14 (make fuzz does)")
+  endif()
+  # Every library instrumented for coverage and checked by the sanitizers; the targets link the
+  # fuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 set(rlsf_missing_hint "run scripts/install-deps.sh, or configure with -D%s=OFF")
@@ -120,6 +133,9 @@ endif()
 include(RlsfInstall)
 if(BUILD_TESTING)
   add_subdirectory(tests)
+endif()
+if(RLSF_FUZZ AND NOT BUILD_TESTING)
+  add_subdirectory(tests/fuzz)  # otherwise tests/ adds it
 endif()
 if(RLSF_BUILD_BENCHMARKS)
   add_subdirectory(bench)

@@ -3,7 +3,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: deps test-deps configure build python run test sanitize bench format clean
+.PHONY: deps test-deps fuzz-deps configure build python run test sanitize tsan fuzz bench format clean
 
 deps:
 	bash scripts/install-deps.sh
@@ -54,6 +54,36 @@ sanitize: deps test-deps
 	cd $(SANITIZE_DIR) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
 	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitizers/lsan.supp \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
+
+# The tests that run threads (the thread pool, the vector env, the MLP's and the feedback buffer's
+# thread splits, the selectors, Adam, and the loops on 2 and 3 threads: bit-exact resume, results
+# independent of the thread count) under ThreadSanitizer, in their own folder.
+TSAN_DIR ?= build-tsan
+TSAN_FLAGS := -fsanitize=thread -fno-omit-frame-pointer -g -Wno-uninitialized
+TSAN_TESTS := core_thread_pool_test envs_vector_env_test core_mlp_test cost_learning_feedback_test \
+  cost_learning_selectors_test cost_learning_evaluators_test policy_rollout_buffer_test \
+  policy_normalizer_test solvers_adam_test algorithms_env_slots_test algorithms_resume_test \
+  algorithms_rlsf_test
+tsan: deps
+	cmake -S . -B $(TSAN_DIR) -DCMAKE_BUILD_TYPE=Release -DRLSF_WITH_PYTHON=OFF \
+	  -DRLSF_BUILD_BENCHMARKS=OFF -DRLSF_WITH_MPI=OFF \
+	  -DCMAKE_CXX_FLAGS="$(TSAN_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="$(TSAN_FLAGS)" $(CMAKE_FLAGS)
+	cmake --build $(TSAN_DIR) -j $(JOBS) --target $(TSAN_TESTS)
+	bash scripts/run_tests_under.sh $(TSAN_DIR) "TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1" $(TSAN_TESTS)
+
+# libFuzzer targets of every reader (tests/fuzz), built with clang, AddressSanitizer and
+# UndefinedBehaviorSanitizer in their own folder, each run for FUZZ_SECONDS or 10^6 executions
+# (scripts/run_fuzz.sh prints the table of executions, coverage and verdicts).
+FUZZ_DIR ?= build-fuzz
+FUZZ_SECONDS ?= 60
+fuzz-deps:
+	bash scripts/install-deps.sh --fuzz
+fuzz: deps fuzz-deps
+	cmake -S . -B $(FUZZ_DIR) -DCMAKE_BUILD_TYPE=Release -DCMAKE_C_COMPILER=clang-14 \
+	  -DCMAKE_CXX_COMPILER=clang++-14 -DRLSF_FUZZ=ON -DBUILD_TESTING=OFF -DRLSF_WITH_PYTHON=OFF \
+	  -DRLSF_BUILD_BENCHMARKS=OFF -DRLSF_WITH_MPI=OFF -DRLSF_WERROR=OFF $(CMAKE_FLAGS)
+	cmake --build $(FUZZ_DIR) -j $(JOBS) --target fuzz_targets
+	bash scripts/run_fuzz.sh $(FUZZ_DIR) $(FUZZ_SECONDS)
 
 bench: deps build
 	bash bench/run_all.sh $(BUILD_DIR)

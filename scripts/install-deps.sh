@@ -21,6 +21,10 @@ packages=(
 if [ "${1:-}" = "--test" ]; then
   packages+=(chromium chromium-driver python3-selenium)
 fi
+# `--fuzz` (make fuzz): clang and libFuzzer for the fuzz targets of tests/fuzz.
+if [ "${1:-}" = "--fuzz" ]; then
+  packages+=(clang-14 libfuzzer-14-dev libclang-rt-14-dev)
+fi
 
 missing=()
 for p in "${packages[@]}"; do
