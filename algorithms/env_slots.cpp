@@ -73,6 +73,9 @@ void EnvSlots::Read(BinaryReader* in) {
   std::vector<std::uint64_t> episodes(records_.size());
   for (std::size_t i = 0; i < records_.size(); ++i) {
     episodes[i] = in->Pod<std::uint64_t>("slot episode");
+    if (episodes[i] >= (std::uint64_t{1} << 32)) {  // EpisodeSeed's range
+      in->Corrupt("slot episode", std::to_string(episodes[i]));
+    }
     records[i] = in->Vector<double>("slot actions", MaxRecord(spec()));
     if (records[i].size() % dim != 0) {
       in->Corrupt("slot actions", std::to_string(records[i].size()) + " values");

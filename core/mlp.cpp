@@ -710,8 +710,19 @@ Mlp Mlp::Read(std::istream& in) {
   spec.hidden_sizes.assign(sizes.begin() + 1, sizes.end() - 1);
   spec.output_size = sizes.back();
   spec.hidden_activation = static_cast<Activation>(activation);
+  // Read a block at a time before the network is made, so that memory grows with what the stream
+  // holds: a corrupt width is a truncated stream, not an allocation of up to 4 GiB.
+  std::vector<float> parameters;
+  constexpr std::uint64_t kBlock = std::uint64_t{1} << 18;  // floats: 1 MiB
+  for (std::uint64_t done = 0; done < count;) {
+    const std::uint64_t n = std::min(count - done, kBlock);
+    parameters.resize(static_cast<std::size_t>(done + n));
+    reader.GetBytes(parameters.data() + done, n * sizeof(float), "parameters");
+    done += n;
+  }
   Mlp network(spec);
-  reader.GetBytes(network.parameters_.data(), count * sizeof(float), "parameters");
+  RLSF_CHECK(network.parameters_.size() == parameters.size());
+  network.parameters_ = std::move(parameters);
   const std::uint64_t expected = reader.checksum();
   std::uint64_t checksum = 0;
   in.read(reinterpret_cast<char*>(&checksum), sizeof(checksum));

@@ -74,11 +74,12 @@ std::unique_ptr<LogisticModel> LogisticModel::Read(std::istream& in) {
   reader.ExpectTag("logistic");
   const auto dim = reader.Pod<std::int32_t>("input_dim");
   if (dim < 1) reader.Corrupt("input_dim", std::to_string(dim));
-  auto model = std::make_unique<LogisticModel>(dim);
+  // The weights before the model: a corrupt input_dim must not size an allocation.
   const std::vector<double> weights = reader.Vector<double>("weights");
   if (weights.size() != static_cast<std::size_t>(dim) + 1) {
     reader.Corrupt("weights", std::to_string(weights.size()) + " values");
   }
+  auto model = std::make_unique<LogisticModel>(dim);
   model->SetParameters(weights);
   return model;
 }
@@ -314,7 +315,14 @@ std::unique_ptr<EnsembleModel> EnsembleModel::Read(std::istream& in) {
   const auto size = reader.Pod<std::int32_t>("size");
   if (size < 1 || size > 1024) reader.Corrupt("size", std::to_string(size));
   std::vector<std::unique_ptr<CostModel>> members;
-  for (int k = 0; k < size; ++k) members.push_back(ReadCostModel(in));
+  for (int k = 0; k < size; ++k) {
+    members.push_back(ReadCostModel(in));
+    if (members.back()->input_dim() != members.front()->input_dim()) {
+      reader.Corrupt("member input_dim",
+                     std::to_string(members.back()->input_dim()) +
+                         " (member 1: " + std::to_string(members.front()->input_dim()) + ")");
+    }
+  }
   return std::make_unique<EnsembleModel>(std::move(members));
 }
 

@@ -1,11 +1,13 @@
 #include "cost_learning/cost_model.h"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
 #include <numeric>
 #include <sstream>
 
 #include "core/error.h"
+#include "core/serialize.h"
 #include "cost_learning/fitter.h"
 #include "tests/testing/gradient_check.h"
 
@@ -130,6 +132,53 @@ TEST(CostModelTest, CorruptStreamIsAnInputError) {
   EXPECT_THROW(ReadCostModel(truncated), InputError);
   std::stringstream unknown("\x05\0\0\0\0\0\0\0nope!" + std::string(20, '\0'));
   EXPECT_THROW(ReadCostModel(unknown), InputError);
+}
+
+// Regressions of the model-file fuzz target: a corrupt size or dimension is an InputError, found
+// without allocating what it claims; an ensemble whose members disagree on their input is refused
+// (it was a failed internal check, which aborts).
+TEST(CostModelTest, CorruptSizesAndMismatchedMembersAreInputErrors) {
+  {  // A logistic model claiming 2^31 - 1 inputs, with 3 weights.
+    std::stringstream stream;
+    BinaryWriter writer(stream);
+    writer.Tag("logistic");
+    writer.Pod<std::int32_t>(0x7fffffff);
+    writer.Vector(std::vector<double>{1.0, 2.0, 3.0});
+    EXPECT_THROW(ReadCostModel(stream), InputError);
+  }
+  {  // An MLP claiming two 16384-wide layers (about 2.7e8 parameters, 1 GiB) in a few bytes: the
+     // error comes before the memory is taken (the peak resident size grows by far less).
+    std::stringstream stream;
+    BinaryWriter writer(stream);
+    writer.Tag("mlp");
+    stream.write("RLSFMLP", 8);  // Mlp's format tag, with its NUL
+    const std::uint32_t head[] = {1, 0, 3, 16384, 16384, 1};
+    stream.write(reinterpret_cast<const char*>(head), sizeof(head));
+    const std::uint64_t count = 16384ull * 16384 + 16384 + 16384 + 1;
+    stream.write(reinterpret_cast<const char*>(&count), sizeof(count));
+    stream.write("\0\0\0\0\0\0\0\0", 8);
+    rusage before{}, after{};
+    getrusage(RUSAGE_SELF, &before);
+    EXPECT_THROW(ReadCostModel(stream), InputError);
+    getrusage(RUSAGE_SELF, &after);
+    EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 256 * 1024) << "KiB";
+  }
+  {  // An ensemble of a 3-input and a 4-input member.
+    std::stringstream a, b;
+    LogisticModel(3).Write(a);
+    LogisticModel(4).Write(b);
+    std::stringstream stream;
+    BinaryWriter writer(stream);
+    writer.Tag("ensemble");
+    writer.Pod<std::int32_t>(2);
+    stream << a.str() << b.str();
+    try {
+      ReadCostModel(stream);
+      FAIL() << "no error";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("member input_dim"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(CostModelTest, TabularKnowsItsRowsAndLeavesOthersAtOneHalf) {
