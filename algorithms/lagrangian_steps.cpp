@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <limits>
 #include <utility>
 #include <vector>
@@ -115,6 +116,18 @@ LoopRecord ReadLoopHeaderAfterTag(const envs::Spec& spec, BinaryReader* reader) 
   const std::vector<double> values = reader->Vector<double>("metrics values", 4096);
   if (values.size() != names.size()) reader->Corrupt("metrics values", "another count");
   for (std::size_t i = 0; i < names.size(); ++i) header.last_row.Add(names[i], values[i]);
+  if (!names.empty()) {  // what RestoreLoopRecord reads of the row
+    for (const char* needed :
+         {"episodes", "episode_return", "episode_cost", "episode_length", "violation_rate"}) {
+      if (std::find(names.begin(), names.end(), needed) == names.end()) {
+        reader->Corrupt("metrics columns", std::string("no column ") + needed);
+      }
+    }
+    const double episodes = header.last_row.Get("episodes");
+    if (!(episodes >= 0.0 && episodes <= 1e9)) {
+      reader->Corrupt("episodes", std::to_string(episodes));
+    }
+  }
   return header;
 }
 
