@@ -46,6 +46,6 @@ update:
     minibatch_size: 500
 multiplier:
   rule: gradient-ascent
-  gradient_ascent_learning_rate: 0.05
+  gradient_ascent_learning_rate: 0.01  # docs/ppo_lag_tuning.md
   initial_lambda: 0.0
   cap: 10.0

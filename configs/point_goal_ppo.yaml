@@ -33,7 +33,7 @@ update:
   entropy_coefficient: 0.0
   target_kl: 0.02
   actor:
-    learning_rate: 3.0e-4
+    learning_rate: 1.0e-4  # docs/ppo_lag_tuning.md
     epochs: 10
     minibatch_size: 500
   critic:

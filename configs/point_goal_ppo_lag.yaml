@@ -38,7 +38,7 @@ update:
   entropy_coefficient: 0.0
   target_kl: 0.02
   actor:
-    learning_rate: 3.0e-4
+    learning_rate: 1.0e-4  # docs/ppo_lag_tuning.md
     epochs: 10
     minibatch_size: 500
   critic:
@@ -47,6 +47,6 @@ update:
     minibatch_size: 500
 multiplier:
   rule: gradient-ascent
-  gradient_ascent_learning_rate: 0.05
+  gradient_ascent_learning_rate: 0.01  # docs/ppo_lag_tuning.md
   initial_lambda: 0.0
   cap: 10.0
