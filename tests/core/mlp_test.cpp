@@ -18,9 +18,10 @@
 
 // Counts the heap allocations made while `g_counting` is set (glibc: malloc and aligned_alloc
 // are interposed here and forwarded to glibc's own), to check that Forward and Backward do not
-// allocate once their workspace is big enough. Not under AddressSanitizer, which owns malloc (an
-// interposed one crashes its start-up): `make sanitize` runs that test as skipped, saying why.
-#if defined(__SANITIZE_ADDRESS__)
+// allocate once their workspace is big enough. Not under AddressSanitizer or ThreadSanitizer, which
+// own malloc (an interposed one crashes their start-up): `make sanitize` and `make tsan` run that
+// test as skipped, saying why.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define RLSF_COUNTS_ALLOCATIONS 0
 #else
 #define RLSF_COUNTS_ALLOCATIONS 1
@@ -433,7 +434,7 @@ TEST(MlpTest, NoAllocationAfterTheWorkspaceIsReservedOrWarm) {
   if (SimdKernels().empty())
     GTEST_SKIP() << "no SIMD kernels compiled in; Eigen's products allocate";
   if (!RLSF_COUNTS_ALLOCATIONS) {
-    GTEST_SKIP() << "AddressSanitizer owns malloc: allocations are counted in the normal build";
+    GTEST_SKIP() << "the sanitizer owns malloc: allocations are counted in the normal build";
   }
   const Mlp network = RandomNetwork(28, {64, 48}, 2, Activation::kRelu, 4);
   const int max_batch = 9000;
