@@ -12,8 +12,8 @@
 #include "core/error.h"
 #include "core/io.h"
 #include "core/thread_pool.h"
-#include "experiments/ranks.h"
 #include "experiments/paper_table.h"
+#include "experiments/ranks.h"
 #include "experiments/results.h"
 #include "experiments/run_state.h"
 #include "experiments/scheduler.h"
@@ -29,6 +29,17 @@ struct Prepared {
   std::vector<RunSpec> runs;
   std::vector<RunState> states;  // on rank 0
 };
+
+// What the scheduler and the results writers work on.
+RunContext ContextOf(const Prepared& p, const SweepRequest& request) {
+  return RunContext{&p.spec,
+                    &p.cells,
+                    &p.runs,
+                    request.out,
+                    request.jobs,
+                    request.trainer_program,
+                    request.earlier_results};
+}
 
 // Everything that can refuse the sweep, before anything is written; then (not for --dry-run) the
 // folder, its lock and sweep.json.
@@ -135,13 +146,7 @@ int RunSweep(const SweepRequest& request) {
   }
   if (request.report) {
     if (!ranks.root()) return 0;
-    const RunContext context{&p.spec,
-                             &p.cells,
-                             &p.runs,
-                             request.out,
-                             request.jobs,
-                             request.trainer_program,
-                             request.earlier_results};
+    const RunContext context = ContextOf(p, request);
     const ResultCounts counts =
         WriteResults(context, std::vector<int>(p.runs.size(), static_cast<int>(kNotRun)));
     fmt::print(
@@ -158,13 +163,7 @@ int RunSweep(const SweepRequest& request) {
     const int share = std::max(1, ThreadPool::DefaultThreadCount() / std::max(1, request.jobs));
     ::setenv(ThreadPool::kAutoThreadsVariable, std::to_string(share).c_str(), 1);
   }
-  RunContext context{&p.spec,
-                     &p.cells,
-                     &p.runs,
-                     request.out,
-                     request.jobs,
-                     request.trainer_program,
-                     request.earlier_results};
+  RunContext context = ContextOf(p, request);
   if (ranks.root()) {
     const auto count = [&](RunState s) { return std::count(p.states.begin(), p.states.end(), s); };
     fmt::print(stderr,
