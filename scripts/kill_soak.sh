@@ -11,25 +11,10 @@
 set -euo pipefail
 kills=${1:-50}
 binary=${2:-build/rlsf}
-if [ -n "${3:-}" ]; then
-  work=$3
-else
-  work=$(mktemp -d)
-  trap 'rm -rf "$work"' EXIT
-fi
-here=$(cd "$(dirname "$0")/.." && pwd)
+source "$(dirname "$0")/soak_common.sh" "$@"
 config=$here/configs/pendulum_constrained_rlsf.yaml
 sets=(--set run.iterations=16 --set env.num_envs=2 --set env.steps_per_env=500
       --set run.checkpoint_every_iterations=1 --set threads=1 --set run.progress=off)
-mkdir -p "$work"
-
-strip_wall() {  # metrics.csv without its wall_seconds column
-  python3 -c '
-import csv, sys
-rows = list(csv.reader(open(sys.argv[1])))
-keep = [i for i, n in enumerate(rows[0]) if n != "wall_seconds"]
-for r in rows: print(",".join(r[i] for i in keep))' "$1"
-}
 
 "$binary" train --config "$config" "${sets[@]}" --out "$work/reference" > /dev/null
 start=$(date +%s.%N)

@@ -13,14 +13,7 @@
 set -euo pipefail
 kills=${1:-20}
 binary=${2:-build/rlsf}
-if [ -n "${3:-}" ]; then
-  work=$3
-else
-  work=$(mktemp -d)
-  trap 'rm -rf "$work"' EXIT
-fi
-here=$(cd "$(dirname "$0")/.." && pwd)
-mkdir -p "$work"
+source "$(dirname "$0")/soak_common.sh" "$@"
 iterations=16
 cat > "$work/soak.yaml" <<EOF
 sweep:
@@ -35,13 +28,6 @@ sweep:
 EOF
 sweep=("$binary" sweep --config "$work/soak.yaml" --jobs 2)
 
-strip_wall() {  # a CSV file without its wall_seconds column
-  python3 -c '
-import csv, sys
-rows = list(csv.reader(open(sys.argv[1], newline="")))
-keep = [i for i, n in enumerate(rows[0]) if n != "wall_seconds"]
-for r in rows: print(",".join(r[i] for i in keep))' "$1"
-}
 finished_runs() {  # finished runs of sweep folder $1
   local n=0 f
   for f in "$1"/runs/*/*/seed_*/summary.json; do

@@ -16,11 +16,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "core/run_dir.h"
 #include "core/serialize.h"
 #include "tests/algorithms/train_util.h"
 
@@ -54,11 +54,6 @@ std::string BuildKind() {
   kind += "-unoptimized";
 #endif
   return kind;
-}
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 // metrics.csv without its wall_seconds column (the only one that may differ between two runs).
@@ -101,7 +96,7 @@ std::string RunDigest(const std::string& dir, int* rows) {
   for (const char* file : {"queries.csv", "cost_model.bin"}) {
     const std::string path = dir + "/" + file;
     if (!std::filesystem::exists(path)) continue;
-    const std::string bytes = ReadFile(path);
+    const std::string bytes = ReadTextFile(path);
     hash = Fnv1a64(file, std::char_traits<char>::length(file), hash);
     hash = Fnv1a64(bytes.data(), bytes.size(), hash);
   }

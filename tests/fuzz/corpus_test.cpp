@@ -5,12 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
+#include "core/run_dir.h"
 #include "tests/fuzz/targets.h"
 
 namespace rlsf::fuzz {
@@ -36,8 +36,7 @@ TEST_P(CorpusTest, EverySeedAndRegressionInputIsReadOrRefused) {
   std::vector<std::string> inputs = seeds;
   for (const std::string& f : Inputs(root + "regressions/" + target.name)) inputs.push_back(f);
   for (const std::string& path : inputs) {
-    std::ifstream in(path, std::ios::binary);
-    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string bytes = ReadTextFile(path);
     try {
       target.run(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
     } catch (const std::exception& e) {
