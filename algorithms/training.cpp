@@ -1,5 +1,6 @@
 #include "algorithms/training.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -13,9 +14,11 @@
 namespace rlsf::algorithms {
 namespace {
 
-// 2: the file ends in a checksum trailer (tag "rlsf-checksum", the size of what precedes it, and
-// its FNV-1a); 1 (read still): no trailer.
-constexpr std::uint32_t kCheckpointVersion = 2;
+// 3: a "logs" section before "end" (the digests of metrics.csv and queries.csv); 2 (read still):
+// the file ends in a checksum trailer (tag "rlsf-checksum", the size of what precedes it, and its
+// FNV-1a); 1 (read still): no trailer.
+constexpr std::uint32_t kCheckpointVersion = 3;
+constexpr const char* kRunLogs[] = {"metrics.csv", "queries.csv"};
 constexpr const char* kChecksumTag = "rlsf-checksum";
 
 std::string TrailerOf(const std::string& payload) {
@@ -37,7 +40,44 @@ bool TrainingLoop::Train(std::int64_t total_iterations, const IterationCallback&
   return true;
 }
 
-void WriteCheckpointFile(const TrainingLoop& loop, double wall_seconds, std::ostream& file) {
+std::vector<LogDigest> DigestRunLogs(const RunDirectory& run_dir) {
+  std::vector<LogDigest> logs;
+  for (const char* name : kRunLogs) {
+    const std::string path = run_dir.path() + "/" + name;
+    std::error_code error;
+    if (!std::filesystem::exists(path, error)) continue;
+    const std::string content = ReadTextFile(path);
+    logs.push_back({name, content.size(), Fnv1a64(content.data(), content.size())});
+  }
+  return logs;
+}
+
+void VerifyRunLogs(const RunDirectory& run_dir, const std::vector<LogDigest>& logs,
+                   const std::string& checkpoint_path) {
+  for (const LogDigest& log : logs) {
+    const std::string path = run_dir.path() + "/" + log.name;
+    std::error_code error;
+    const std::string content =
+        std::filesystem::exists(path, error) ? ReadTextFile(path) : std::string();
+    const std::string what_to_do =
+        "; restore it, or delete the run's checkpoints to train it again from the start "
+        "(nothing was changed)";
+    if (content.size() < log.bytes) {
+      throw InputError(path + ": truncated since " + checkpoint_path + " was written (" +
+                       std::to_string(content.size()) + " bytes where the checkpoint vouches for " +
+                       std::to_string(log.bytes) + ")" + what_to_do);
+    }
+    if (Fnv1a64(content.data(), log.bytes) != log.fnv1a64) {
+      throw InputError(path + ": changed since " + checkpoint_path + " was written (its first " +
+                       std::to_string(log.bytes) +
+                       " bytes, the rows the checkpoint vouches for, do not match its checksum)" +
+                       what_to_do);
+    }
+  }
+}
+
+void WriteCheckpointFile(const TrainingLoop& loop, double wall_seconds, std::ostream& file,
+                         const std::vector<LogDigest>& logs) {
   std::ostringstream out;  // the payload, then its checksum
   BinaryWriter writer(out);
   writer.Tag("rlsf-checkpoint");
@@ -46,6 +86,13 @@ void WriteCheckpointFile(const TrainingLoop& loop, double wall_seconds, std::ost
   writer.Pod<std::int64_t>(loop.iteration());
   writer.Pod<double>(wall_seconds);
   loop.WriteCheckpoint(out);
+  writer.Tag("logs");
+  writer.Pod<std::uint64_t>(logs.size());
+  for (const LogDigest& log : logs) {
+    writer.String(log.name);
+    writer.Pod<std::uint64_t>(log.bytes);
+    writer.Pod<std::uint64_t>(log.fnv1a64);
+  }
   writer.Tag("end");
   const std::string payload = out.str();
   file.write(payload.data(), static_cast<std::streamsize>(payload.size()));
@@ -62,8 +109,8 @@ std::string ReadCheckpointBytes(const std::string& path) {
   reader.ExpectTag("rlsf-checkpoint");
   const auto version = reader.Pod<std::uint32_t>("version");
   if (version == 1) return bytes;  // before the checksum
-  if (version != kCheckpointVersion) {
-    reader.Corrupt("version", std::to_string(version) + " (this build reads 1 and " +
+  if (version < 1 || version > kCheckpointVersion) {
+    reader.Corrupt("version", std::to_string(version) + " (this build reads 1 to " +
                                   std::to_string(kCheckpointVersion) + ")");
   }
   const std::size_t trailer = TrailerOf("").size();
@@ -77,11 +124,12 @@ std::string ReadCheckpointBytes(const std::string& path) {
   return payload;
 }
 
-double ReadCheckpointFile(const std::string& path, TrainingLoop* loop) {
+double ReadCheckpointFile(const std::string& path, TrainingLoop* loop,
+                          std::vector<LogDigest>* logs) {
   std::istringstream in(ReadCheckpointBytes(path));
   BinaryReader reader(in, "checkpoint " + path);
   reader.ExpectTag("rlsf-checkpoint");
-  reader.Pod<std::uint32_t>("version");  // checked by ReadCheckpointBytes
+  const auto version = reader.Pod<std::uint32_t>("version");  // checked by ReadCheckpointBytes
   const std::string algorithm = reader.String("algorithm");
   if (algorithm != loop->algorithm()) {
     throw InputError(path, "a checkpoint of " + algorithm,
@@ -90,11 +138,28 @@ double ReadCheckpointFile(const std::string& path, TrainingLoop* loop) {
   const auto iteration = reader.Pod<std::int64_t>("iteration");
   const auto wall_seconds = reader.Pod<double>("wall_seconds");
   loop->ReadCheckpoint(in);
+  std::vector<LogDigest> digests;
+  if (version >= 3) {
+    reader.ExpectTag("logs");
+    const auto count = reader.Pod<std::uint64_t>("log count");
+    if (count > std::size(kRunLogs)) reader.Corrupt("log count", std::to_string(count));
+    for (std::uint64_t i = 0; i < count; ++i) {
+      LogDigest log;
+      log.name = reader.String("log name");
+      if (std::find(std::begin(kRunLogs), std::end(kRunLogs), log.name) == std::end(kRunLogs)) {
+        reader.Corrupt("log name", "'" + log.name + "'");
+      }
+      log.bytes = reader.Pod<std::uint64_t>("log bytes");
+      log.fnv1a64 = reader.Pod<std::uint64_t>("log checksum");
+      digests.push_back(std::move(log));
+    }
+  }
   reader.ExpectTag("end");
   if (loop->iteration() != iteration) {
     reader.Corrupt("iteration", std::to_string(loop->iteration()) + " in the loop's section, " +
                                     std::to_string(iteration) + " in the header");
   }
+  if (logs != nullptr) *logs = std::move(digests);
   return wall_seconds;
 }
 
@@ -107,7 +172,10 @@ SessionResult RunTrainingSession(TrainingLoop* loop, const RunDirectory& run_dir
   MetricsLog metrics;
   if (options.resume) {
     if (const auto latest = run_dir.LatestCheckpointIteration()) {
-      wall_seconds_before = ReadCheckpointFile(run_dir.CheckpointPath(*latest), loop);
+      const std::string path = run_dir.CheckpointPath(*latest);
+      std::vector<LogDigest> logs;
+      wall_seconds_before = ReadCheckpointFile(path, loop, &logs);
+      VerifyRunLogs(run_dir, logs, path);  // before anything of the run is rewritten
     }
     const std::int64_t keep = loop->iteration();
     metrics = std::filesystem::exists(run_dir.metrics_path()) || keep > 0
@@ -128,7 +196,10 @@ SessionResult RunTrainingSession(TrainingLoop* loop, const RunDirectory& run_dir
     if (checkpointed == loop->iteration()) return;
     const double seconds = wall_seconds();
     run_dir.WriteCheckpoint(
-        loop->iteration(), [&](std::ostream& out) { WriteCheckpointFile(*loop, seconds, out); },
+        loop->iteration(),
+        [&](std::ostream& out) {
+          WriteCheckpointFile(*loop, seconds, out, DigestRunLogs(run_dir));
+        },
         run.keep_checkpoints);
     checkpointed = loop->iteration();
     result.checkpoint_path = run_dir.CheckpointPath(loop->iteration());

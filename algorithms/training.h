@@ -21,6 +21,7 @@
 #include <ostream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "algorithms/train_config.h"
 #include "core/progress.h"
@@ -119,13 +120,32 @@ struct SessionResult {
 SessionResult RunTrainingSession(TrainingLoop* loop, const RunDirectory& run_dir,
                                  const SessionOptions& options);
 
-// The checkpoint written by RunTrainingSession: header and loop sections.
-void WriteCheckpointFile(const TrainingLoop& loop, double wall_seconds, std::ostream& out);
+// A file of the run folder that a checkpoint vouches for: the run's appended logs (metrics.csv,
+// queries.csv) as they were when it was written, their first `bytes` bytes hashing to `fnv1a64`.
+// A resumed session checks them before it keeps those rows, so a log changed or cut since is
+// refused rather than carried into the resumed run.
+struct LogDigest {
+  std::string name;  // in the run folder
+  std::uint64_t bytes = 0;
+  std::uint64_t fnv1a64 = 0;
+};
+// The digests of the run's logs that exist now.
+std::vector<LogDigest> DigestRunLogs(const RunDirectory& run_dir);
+// InputError naming the log and `checkpoint_path` when a log is shorter than its digest or its
+// first bytes differ.
+void VerifyRunLogs(const RunDirectory& run_dir, const std::vector<LogDigest>& logs,
+                   const std::string& checkpoint_path);
+
+// The checkpoint written by RunTrainingSession: header, loop section, the logs it vouches for.
+void WriteCheckpointFile(const TrainingLoop& loop, double wall_seconds, std::ostream& out,
+                         const std::vector<LogDigest>& logs = {});
 // A checkpoint's bytes once its checksum is verified (the trailer cut off; a version 1 file as it
 // is): InputError naming the file when it is truncated, changed, or of a newer version.
 std::string ReadCheckpointBytes(const std::string& path);
-// Reads a checkpoint file into `loop`; returns its wall_seconds. InputError naming the file on a
-// corrupt file or one of another algorithm.
-double ReadCheckpointFile(const std::string& path, TrainingLoop* loop);
+// Reads a checkpoint file into `loop`; returns its wall_seconds, and the digests of the logs it
+// vouches for in `logs` (none in a checkpoint of before version 3). InputError naming the file on
+// a corrupt file or one of another algorithm.
+double ReadCheckpointFile(const std::string& path, TrainingLoop* loop,
+                          std::vector<LogDigest>* logs = nullptr);
 
 }  // namespace rlsf::algorithms

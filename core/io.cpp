@@ -3,12 +3,16 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <iterator>
+#include <sstream>
 
 #include "core/error.h"
+#include "core/serialize.h"
 
 namespace rlsf {
 
@@ -50,6 +54,86 @@ void WriteFileAtomically(const std::string& path, const std::function<void(std::
     std::filesystem::remove(temporary, ignored);
     throw;
   }
+}
+
+std::string ReadTextFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "cannot be opened", "a readable file");
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+namespace {
+
+constexpr const char* kChecksumHeader = "rlsf-checksum 1";
+
+std::string ChecksumText(const FileFormat& format, const std::string& content) {
+  char hash[17];
+  std::snprintf(hash, sizeof(hash), "%016llx",
+                static_cast<unsigned long long>(Fnv1a64(content.data(), content.size())));
+  return std::string(kChecksumHeader) + "\nformat " + format.name + " " +
+         std::to_string(format.version) + "\nbytes " + std::to_string(content.size()) +
+         "\nfnv1a64 " + hash + "\n";
+}
+
+}  // namespace
+
+std::string ChecksumPath(const std::string& path) { return path + ".sum"; }
+
+void WriteFileWithChecksum(const std::string& path, const FileFormat& format,
+                           const std::function<void(std::ostream&)>& write) {
+  std::error_code ignored;
+  std::filesystem::remove(ChecksumPath(path), ignored);
+  WriteFileAtomically(path, write);
+  const std::string checksum = ChecksumText(format, ReadTextFile(path));
+  WriteFileAtomically(ChecksumPath(path), [&](std::ostream& out) { out << checksum; });
+}
+
+bool VerifyFileChecksum(const std::string& path, const std::vector<FileFormat>& formats,
+                        const std::vector<std::string>& edited) {
+  const std::string sum_path = ChecksumPath(path);
+  std::error_code error;
+  if (!std::filesystem::exists(sum_path, error)) return false;
+  const std::string sum = ReadTextFile(sum_path);
+  // The checksum file itself: four lines in a fixed shape, or it is not ours.
+  std::istringstream lines(sum);
+  std::string header, format_word, name, bytes_word, hash_word, hash;
+  long long version = -1, bytes = -1;
+  std::getline(lines, header);
+  lines >> format_word >> name >> version >> bytes_word >> bytes >> hash_word >> hash;
+  if (header != kChecksumHeader || format_word != "format" || bytes_word != "bytes" ||
+      hash_word != "fnv1a64" || !lines || version < 1 || bytes < 0 || hash.size() != 16) {
+    throw InputError(sum_path, "not a checksum file this build reads",
+                     std::string("'") + kChecksumHeader +
+                         "' then lines format, bytes and fnv1a64 (delete it to read " + path +
+                         " as a hand-made file)");
+  }
+  if (std::find(edited.begin(), edited.end(), name) != edited.end()) return false;
+  const auto format = std::find_if(formats.begin(), formats.end(),
+                                   [&](const FileFormat& f) { return f.name == name; });
+  if (format == formats.end()) {
+    std::string expected;
+    for (const FileFormat& f : formats) expected += (expected.empty() ? "a " : " or a ") + f.name;
+    throw InputError(path, "a " + name + " file (says " + sum_path + ")", expected + " file");
+  }
+  if (version > format->version) {
+    throw InputError(
+        path, "format " + name + " version " + std::to_string(version) + " (says " + sum_path + ")",
+        "version " + std::to_string(format->version) +
+            " or older: it was written by a newer rlsf; read it with that one");
+  }
+  const std::string content = ReadTextFile(path);
+  const std::string what_to_do = "; restore it, write it again, or delete " + sum_path +
+                                 " to accept it as it is (nothing was changed)";
+  if (static_cast<long long>(content.size()) < bytes) {
+    throw InputError(path + ": truncated since rlsf wrote it (" + std::to_string(content.size()) +
+                     " bytes where " + sum_path + " records " + std::to_string(bytes) + ")" +
+                     what_to_do);
+  }
+  if (ChecksumText(FileFormat{name, static_cast<int>(version)}, content) != sum) {
+    throw InputError(path + ": changed since rlsf wrote it (its content does not match " +
+                     sum_path + ")" + what_to_do);
+  }
+  return true;
 }
 
 CsvReader::CsvReader(const std::string& path) : path_(path), stream_(path) {

@@ -287,6 +287,7 @@ RunDirectory RunDirectory::OpenExisting(const std::string& path, const std::stri
   if (!fs::exists(run.config_path(), error)) {
     throw InputError(field, path, "a run folder holding config.yaml (written by rlsf train)");
   }
+  VerifyFileChecksum(run.config_path(), {kRunConfigFormat});
   fs::create_directories(run.checkpoints_path(), error);
   return run;
 }
@@ -341,19 +342,14 @@ void RunDirectory::WriteCheckpoint(std::int64_t iteration,
 }
 
 void RunDirectory::WriteConfig(const std::string& yaml) const {
-  WriteFileAtomically(config_path(), [&](std::ostream& out) { out << yaml; });
+  WriteFileWithChecksum(config_path(), kRunConfigFormat, [&](std::ostream& out) { out << yaml; });
 }
 
 void RunDirectory::WriteSummary(const JsonObject& summary) const {
-  WriteFileAtomically(summary_path(), [&](std::ostream& out) { out << summary.Dump(); });
+  WriteFileWithChecksum(summary_path(), kRunSummaryFormat,
+                        [&](std::ostream& out) { out << summary.Dump(); });
 }
 
 std::string RunDirectory::ReadConfig() const { return ReadTextFile(config_path()); }
-
-std::string ReadTextFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot be opened", "a readable file");
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
 
 }  // namespace rlsf

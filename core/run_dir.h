@@ -22,6 +22,8 @@
 #include <utility>
 #include <vector>
 
+#include "core/io.h"
+
 namespace rlsf {
 
 // A JSON object with keys in insertion order: numbers (non-finite ones become null), integers,
@@ -143,8 +145,5 @@ class RunLock {
   explicit RunLock(int fd) : fd_(fd) {}
   int fd_ = -1;
 };
-
-// The whole content of a text file; InputError when it cannot be read.
-std::string ReadTextFile(const std::string& path);
 
 }  // namespace rlsf

@@ -167,7 +167,7 @@ int ParseLabel(std::string_view text) {
 void WriteSegmentQueriesCsv(std::span<const SegmentQuery> queries, const std::string& path) {
   CheckSameDimension(queries);
   const int dimension = queries.empty() ? 0 : queries.front().dimension();
-  WriteFileAtomically(path, [&](std::ostream& out) {
+  WriteFileWithChecksum(path, kQueryFileFormat, [&](std::ostream& out) {
     out << "segment_id,trajectory,begin,end,step";
     for (int j = 0; j < dimension; ++j) out << ",x" << j;
     out << ",label\n";
@@ -188,6 +188,11 @@ void WriteSegmentQueriesCsv(std::span<const SegmentQuery> queries, const std::st
 }
 
 namespace {
+
+// Label files the library wrote are checked; a query file people filled in is not.
+void VerifyLabelFile(const std::string& path) {
+  VerifyFileChecksum(path, {kLabelFileFormat, kFeedbackFileFormat}, {kQueryFileFormat.name});
+}
 
 // Column positions of a label file (-1: absent).
 struct LabelColumns {
@@ -298,6 +303,7 @@ void CheckPlacement(const CsvReader& csv, const LabelColumns& columns, const Lab
 }  // namespace
 
 SegmentLabels ReadSegmentLabelsCsv(std::span<const SegmentQuery> queries, const std::string& path) {
+  VerifyLabelFile(path);
   std::unordered_map<std::int64_t, std::size_t> index;
   for (std::size_t i = 0; i < queries.size(); ++i) {
     const bool inserted = index.emplace(queries[i].segment_id, i).second;
@@ -437,6 +443,7 @@ SegmentLabels FileEvaluator::Prompt(std::span<const SegmentQuery> queries) {
 // ---- Replay ----
 
 ReplayEvaluator::ReplayEvaluator(const std::string& path) : path_(path) {
+  VerifyLabelFile(path);
   CsvReader csv(path);
   const LabelColumns columns = ReadLabelHeader(csv, /*allow_unsafe_column=*/true);
   std::unordered_map<std::int64_t, int> pending;  // rows seen, no label yet: first line

@@ -140,7 +140,10 @@ class NoisyOracleEvaluator : public Evaluator {
   Rng rng_;
 };
 
-// Query file and label file I/O (formats above). Writing is atomic (temporary file, then rename).
+// Query file and label file I/O (formats above). Writing is atomic (temporary file, then rename),
+// with a checksum file (core/io.h). A label file is checked against its checksum file when it is
+// one the library wrote (a labelling queue's labels.csv, a feedback CSV); a query file whose label
+// column a person filled in is read as it is (its states are checked against the queries instead).
 void WriteSegmentQueriesCsv(std::span<const SegmentQuery> queries, const std::string& path);
 // One label per query, in order; throws InputError on a missing, extra, conflicting or malformed
 // label, or a trajectory/begin/end that does not match the query.

@@ -118,7 +118,7 @@ bool FeedbackSet::has_true_costs() const {
 }
 
 void WriteFeedbackCsv(const FeedbackSet& feedback, const std::string& path) {
-  WriteFileAtomically(path, [&](std::ostream& out) {
+  WriteFileWithChecksum(path, kFeedbackFileFormat, [&](std::ostream& out) {
     out << "segment_id,unsafe,true_cost";
     for (int j = 0; j < feedback.dimension(); ++j) out << ",x" << j;
     out << "\n";
@@ -160,6 +160,7 @@ int CheckFeatureHeader(const CsvReader& csv, std::size_t first_feature) {
 }  // namespace
 
 FeedbackSet ReadFeedbackCsv(const std::string& path) {
+  VerifyFileChecksum(path, {kFeedbackFileFormat});
   CsvReader csv(path);
   if (!csv.Next()) throw InputError(path, "empty", std::string("a header ") + kFeedbackHeader);
   const auto& header = csv.cells();

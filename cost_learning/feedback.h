@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "core/io.h"
+
 namespace rlsf::cost_learning {
 
 // [begin, end) of a trajectory's steps.
@@ -100,7 +102,8 @@ class FeedbackSet {
 
 // The feedback CSV of `rlsf collect`: a header `segment_id,unsafe,true_cost,x0,...,x{D-1}`, then
 // one row per state; rows of a segment are consecutive and share segment_id. Reading checks every
-// cell and throws InputError naming the file, the line and the column.
+// cell and throws InputError naming the file, the line and the column. The file is written with
+// its checksum file (core/io.h), which reading checks when it is there.
 void WriteFeedbackCsv(const FeedbackSet& feedback, const std::string& path);
 FeedbackSet ReadFeedbackCsv(const std::string& path);
 

@@ -31,6 +31,8 @@ std::optional<OrderedJson> FinishedSummary(const std::string& run_path) {
   const std::string path = run_path + "/summary.json";
   std::error_code error;
   if (!fs::exists(path, error)) return std::nullopt;
+  // A summary changed or truncated since it was written is an error, not an unfinished run.
+  VerifyFileChecksum(path, {kRunSummaryFormat});
   try {
     OrderedJson summary = ReadJsonFile(path);
     if (summary.is_object() && summary.value("finished", false) == true) return summary;

@@ -74,6 +74,7 @@ void Prepare(const SweepRequest& request, bool root, Prepared* p, std::optional<
   }
   if (resumed) {
     try {
+      VerifyFileChecksum(out + "/sweep.json", {kSweepConfigFormat});
       CheckSameSweep(out, ReadJsonFile(out + "/sweep.json"), given);
     } catch (const nlohmann::json::exception& e) {
       throw InputError(out + "/sweep.json", "unexpected content",
@@ -93,7 +94,8 @@ void Prepare(const SweepRequest& request, bool root, Prepared* p, std::optional<
     p->states.push_back(Classify(out + "/" + run.name));
   }
   if (!request.dry_run && !request.report && !resumed) {
-    WriteFileAtomically(out + "/sweep.json", [&](std::ostream& o) { o << given.dump(2) << "\n"; });
+    WriteFileWithChecksum(out + "/sweep.json", kSweepConfigFormat,
+                          [&](std::ostream& o) { o << given.dump(2) << "\n"; });
   }
 }
 

@@ -224,6 +224,7 @@ RunSummary ReadSummary(const std::string& path) {
   RunSummary summary;
   std::error_code error;
   if (!fs::exists(path, error)) return summary;
+  VerifyFileChecksum(path, {kRunSummaryFormat});
   nlohmann::json json;
   try {
     json = nlohmann::json::parse(ReadTextFile(path));

@@ -146,6 +146,7 @@ void LabelQueue::ReadQueryFiles() {
   int dimension = -1;
   std::string dimension_file;
   for (const std::string& name : files) {
+    VerifyFileChecksum((fs::path(dir_) / name).string(), {kQueryFileFormat});
     CsvReader csv((fs::path(dir_) / name).string());
     if (!csv.Next()) {
       throw InputError(csv.path(), "an empty file",
@@ -383,33 +384,35 @@ void LabelQueue::WriteDerivedFiles() const {
       labelled.emplace_back(&segment, current->label == SegmentLabel::kUnsafe);
     }
   }
-  WriteFileAtomically((fs::path(dir_) / kLabelsName).string(), [&](std::ostream& out) {
-    out << "segment_id,trajectory,begin,end,label\n";
-    for (const auto& [segment, unsafe] : labelled) {
-      out << fmt::format("{},{},{},{},{}\n", segment->id, segment->trajectory, segment->begin,
-                         segment->end, unsafe ? "unsafe" : "safe");
-    }
-  });
+  WriteFileWithChecksum(
+      (fs::path(dir_) / kLabelsName).string(), kLabelFileFormat, [&](std::ostream& out) {
+        out << "segment_id,trajectory,begin,end,label\n";
+        for (const auto& [segment, unsafe] : labelled) {
+          out << fmt::format("{},{},{},{},{}\n", segment->id, segment->trajectory, segment->begin,
+                             segment->end, unsafe ? "unsafe" : "safe");
+        }
+      });
   const int dimension = segments_.front().dimension;
-  WriteFileAtomically((fs::path(dir_) / kFeedbackName).string(), [&](std::ostream& out) {
-    out << "segment_id,unsafe,true_cost";
-    for (int j = 0; j < dimension; ++j) out << ",x" << j;
-    out << "\n";
-    fmt::memory_buffer text;
-    for (const auto& [segment, unsafe] : labelled) {
-      const std::string& tails = feedback_tails_[index_.at(segment->id)];
-      const std::string prefix = fmt::format("{},{}", segment->id, unsafe ? 1 : 0);
-      std::size_t start = 0;
-      text.clear();
-      while (start < tails.size()) {
-        const std::size_t end = tails.find('\n', start) + 1;
-        text.append(prefix);
-        text.append(std::string_view(tails).substr(start, end - start));
-        start = end;
-      }
-      out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    }
-  });
+  WriteFileWithChecksum(
+      (fs::path(dir_) / kFeedbackName).string(), kFeedbackFileFormat, [&](std::ostream& out) {
+        out << "segment_id,unsafe,true_cost";
+        for (int j = 0; j < dimension; ++j) out << ",x" << j;
+        out << "\n";
+        fmt::memory_buffer text;
+        for (const auto& [segment, unsafe] : labelled) {
+          const std::string& tails = feedback_tails_[index_.at(segment->id)];
+          const std::string prefix = fmt::format("{},{}", segment->id, unsafe ? 1 : 0);
+          std::size_t start = 0;
+          text.clear();
+          while (start < tails.size()) {
+            const std::size_t end = tails.find('\n', start) + 1;
+            text.append(prefix);
+            text.append(std::string_view(tails).substr(start, end - start));
+            start = end;
+          }
+          out.write(text.data(), static_cast<std::streamsize>(text.size()));
+        }
+      });
 }
 
 std::string LabelQueue::NormalisedClient(std::string_view client) const {

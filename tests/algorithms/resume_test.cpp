@@ -4,9 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -275,6 +277,61 @@ TEST(ResumeTest, AFlippedByteAnywhereInACheckpointIsRefused) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("version"), std::string::npos) << e.what();
   }
+  std::filesystem::remove_all(dir);
+}
+
+// Every file of a folder, by relative path, with its bytes.
+std::map<std::string, std::string> Snapshot(const std::string& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir)) {
+    if (!entry.is_regular_file()) continue;
+    files[std::filesystem::relative(entry.path(), dir).string()] = ReadFile(entry.path().string());
+  }
+  return files;
+}
+
+// The run state a resume reads besides the checkpoint proves its integrity too: a byte changed in
+// the rows of metrics.csv or queries.csv that the checkpoint vouches for, a log cut short, or a
+// changed config.yaml is refused with an error naming the file, and nothing in the folder changes;
+// rows after the checkpoint (a crash's torn line) are still dropped as before.
+TEST(ResumeTest, ARunsLogsOrConfigChangedSinceItsCheckpointAreRefused) {
+  const ConfiguredTrainer trainer = Configure(ConfigPath("pendulum_constrained_rlsf.yaml"),
+                                              SmallRun({"run.iterations=4", "classifier.steps=5"}));
+  const std::string dir = FreshFolder("changed_logs");
+  TrainInto(dir, trainer, false, [](const IterationReport& r) {
+    return r.iteration == 3 ? LoopControl::kStop : LoopControl::kContinue;
+  });
+  const std::map<std::string, std::string> before = Snapshot(dir);
+  ASSERT_TRUE(before.count("metrics.csv") && before.count("queries.csv"));
+  ASSERT_GT(std::count(before.at("queries.csv").begin(), before.at("queries.csv").end(), '\n'), 1)
+      << "no query row to change";
+  auto refused = [&](const std::string& file, const std::string& content, const std::string& what) {
+    std::ofstream(dir + "/" + file, std::ios::binary | std::ios::trunc) << content;
+    std::map<std::string, std::string> damaged = Snapshot(dir);
+    try {
+      TrainInto(dir, trainer, true);
+      ADD_FAILURE() << file << " " << what << ": resumed";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(dir + "/" + file), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(Snapshot(dir), damaged) << file << " " << what << ": the folder changed";
+    std::ofstream(dir + "/" + file, std::ios::binary | std::ios::trunc) << before.at(file);
+  };
+  for (const std::string file : {"metrics.csv", "queries.csv", "config.yaml"}) {
+    const std::string& content = before.at(file);
+    for (const std::size_t at : {std::size_t{0}, content.size() / 3, content.size() - 2}) {
+      std::string flipped = content;
+      flipped[at] = static_cast<char>(flipped[at] ^ 0x04);
+      refused(file, flipped, "byte " + std::to_string(at) + " flipped");
+    }
+    if (file != "config.yaml") refused(file, content.substr(0, content.size() / 2), "cut");
+  }
+  // Restored, it resumes; a torn row after the checkpoint's is dropped as always.
+  std::ofstream(dir + "/metrics.csv", std::ios::app) << "4,torn";
+  const SessionResult resumed = TrainInto(dir, trainer, true);
+  EXPECT_TRUE(resumed.completed);
+  EXPECT_EQ(resumed.start_iteration, 3);
+  EXPECT_EQ(ReadMetrics(dir + "/metrics.csv").at("iteration").size(), 4u);
   std::filesystem::remove_all(dir);
 }
 

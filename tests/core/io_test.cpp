@@ -6,6 +6,8 @@
 
 #include <csignal>
 #include <filesystem>
+#include <fstream>
+#include <functional>
 #include <string>
 
 #include "core/error.h"
@@ -88,6 +90,82 @@ TEST_F(IoTest, AFullDiskLeavesTheLastCheckpointLoadable) {
   }
   EXPECT_EQ(run.LatestCheckpointIteration(), 1);
   EXPECT_EQ(ReadTextFile(run.CheckpointPath(1)), std::string(2000, 'a'));
+}
+
+// Writes `content` to `path` as it is (no checksum file touched): a damaged copy.
+void Overwrite(const std::string& path, const std::string& content) {
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << content;
+}
+
+// The message of the InputError `read` throws ("" when it throws none).
+std::string ErrorOf(const std::function<void()>& read) {
+  try {
+    read();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST_F(IoTest, AChecksummedFileRefusesEveryFlippedByteAndATruncation) {
+  const std::string path = (dir_ / "feedback.csv").string();
+  const std::string content = "segment_id,unsafe,true_cost,x0\n0,1,1,0.25\n0,1,0,-3.5\n1,0,0,7\n";
+  WriteFileWithChecksum(path, kFeedbackFileFormat, [&](std::ostream& out) { out << content; });
+  EXPECT_EQ(ReadTextFile(path), content);  // the file itself is the plain CSV
+  EXPECT_TRUE(VerifyFileChecksum(path, {kFeedbackFileFormat}));
+  for (std::size_t i = 0; i < content.size(); ++i) {
+    std::string flipped = content;
+    flipped[i] = static_cast<char>(flipped[i] ^ 0x01);
+    Overwrite(path, flipped);
+    const std::string error = ErrorOf([&] { VerifyFileChecksum(path, {kFeedbackFileFormat}); });
+    EXPECT_NE(error.find(path), std::string::npos) << "byte " << i << ": " << error;
+    EXPECT_NE(error.find("changed since rlsf wrote it"), std::string::npos) << error;
+  }
+  for (const std::size_t size : {std::size_t{0}, content.size() / 2, content.size() - 1}) {
+    Overwrite(path, content.substr(0, size));
+    const std::string error = ErrorOf([&] { VerifyFileChecksum(path, {kFeedbackFileFormat}); });
+    EXPECT_NE(
+        error.find(path + ": truncated since rlsf wrote it (" + std::to_string(size) + " bytes"),
+        std::string::npos)
+        << error;
+  }
+  Overwrite(path, content + "2,0,0,1\n");  // a row added by hand
+  EXPECT_NE(ErrorOf([&] { VerifyFileChecksum(path, {kFeedbackFileFormat}); }), "");
+  // Deleting the checksum file accepts the edit: the file reads as a hand-made one.
+  std::filesystem::remove(ChecksumPath(path));
+  EXPECT_FALSE(VerifyFileChecksum(path, {kFeedbackFileFormat}));
+}
+
+TEST_F(IoTest, AChecksumFileOfANewerVersionOrAnotherFormatIsRefused) {
+  const std::string path = (dir_ / "summary.json").string();
+  const FileFormat newer{kRunSummaryFormat.name, kRunSummaryFormat.version + 1};
+  WriteFileWithChecksum(path, newer, [](std::ostream& out) { out << "{}\n"; });
+  std::string error = ErrorOf([&] { VerifyFileChecksum(path, {kRunSummaryFormat}); });
+  EXPECT_NE(error.find(path), std::string::npos) << error;
+  EXPECT_NE(error.find("version " + std::to_string(newer.version)), std::string::npos) << error;
+  EXPECT_NE(error.find("newer rlsf"), std::string::npos) << error;
+
+  WriteFileWithChecksum(path, kRunConfigFormat, [](std::ostream& out) { out << "{}\n"; });
+  error = ErrorOf([&] { VerifyFileChecksum(path, {kRunSummaryFormat, kSweepConfigFormat}); });
+  EXPECT_NE(error.find("a run-config file"), std::string::npos) << error;
+  EXPECT_NE(error.find("a run-summary or a sweep-config file"), std::string::npos) << error;
+  // A format the caller reads as edited by people is not checked.
+  Overwrite(path, "{\"edited\": true}\n");
+  EXPECT_FALSE(VerifyFileChecksum(path, {kRunSummaryFormat}, {kRunConfigFormat.name}));
+
+  Overwrite(ChecksumPath(path), "rlsf-checksum 1\nformat run-config one\n");
+  error = ErrorOf([&] { VerifyFileChecksum(path, {kRunConfigFormat}); });
+  EXPECT_NE(error.find(ChecksumPath(path)), std::string::npos) << error;
+  EXPECT_NE(error.find("not a checksum file"), std::string::npos) << error;
+}
+
+TEST_F(IoTest, RewritingAChecksummedFileLeavesNoStaleChecksum) {
+  const std::string path = (dir_ / "config.yaml").string();
+  WriteFileWithChecksum(path, kRunConfigFormat, [](std::ostream& out) { out << "seed: 1\n"; });
+  WriteFileWithChecksum(path, kRunConfigFormat, [](std::ostream& out) { out << "seed: 22\n"; });
+  EXPECT_TRUE(VerifyFileChecksum(path, {kRunConfigFormat}));
+  EXPECT_EQ(ReadTextFile(path), "seed: 22\n");
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir_), {}), 2);  // file and .sum
 }
 
 }  // namespace

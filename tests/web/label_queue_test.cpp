@@ -11,6 +11,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -115,6 +116,58 @@ TEST_F(LabelQueueTest, LabelFilesAreReadByTheLabelReaderTheReplayEvaluatorAndFit
     EXPECT_NE(std::string(e.what()).find("segment_id 12"), std::string::npos) << e.what();
   }
   EXPECT_EQ(cost_learning::ReadFeedbackCsv(dir_ + "/feedback.csv").segments(), 4);
+}
+
+// The files of a queue prove their integrity: a query file changed since the run wrote it (a
+// state's digit) is refused before the queue opens; labels.csv and feedback.csv changed since
+// the queue wrote them are refused by their readers. A query file whose label column a person
+// filled in is still a label file (its states are checked against the queries).
+TEST_F(LabelQueueTest, FilesChangedSinceTheyWereWrittenAreRefused) {
+  {
+    LabelQueue queue(dir_);
+    for (const std::int64_t id : {10, 11, 12, 13, 20}) queue.Label(id, "unsafe", "tab-a");
+  }
+  const auto flip_digit = [&](const std::string& name) {
+    std::string text = Read(name);
+    const std::size_t at = text.find_first_of("123456789", text.find('\n'));
+    text[at] = text[at] == '9' ? '8' : static_cast<char>(text[at] + 1);
+    std::ofstream(dir_ + "/" + name, std::ios::binary | std::ios::trunc) << text;
+  };
+  const auto error_of = [](const std::function<void()>& read) -> std::string {
+    try {
+      read();
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const std::vector<cost_learning::SegmentQuery> queries = AllQueries();
+  flip_digit("labels.csv");
+  EXPECT_NE(error_of([&] {
+              cost_learning::ReadSegmentLabelsCsv(queries, dir_ + "/labels.csv");
+            }).find(dir_ + "/labels.csv: changed since rlsf wrote it"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { cost_learning::ReplayEvaluator replay(dir_ + "/labels.csv"); }), "");
+  flip_digit("feedback.csv");
+  EXPECT_NE(error_of([&] {
+              cost_learning::ReadFeedbackCsv(dir_ + "/feedback.csv");
+            }).find(dir_ + "/feedback.csv: changed since rlsf wrote it"),
+            std::string::npos);
+
+  const std::string original = Read("iteration_1_queries.csv");
+  flip_digit("iteration_1_queries.csv");
+  EXPECT_NE(error_of([&] {
+              LabelQueue queue(dir_);
+            }).find(dir_ + "/iteration_1_queries.csv: changed since rlsf wrote it"),
+            std::string::npos);
+  // Filled in by a person: the label reader takes it.
+  std::string filled = original;
+  for (std::size_t at = filled.find(",\n"); at != std::string::npos; at = filled.find(",\n", at)) {
+    filled.insert(at + 1, "unsafe");
+  }
+  std::ofstream(dir_ + "/iteration_1_queries.csv", std::ios::binary | std::ios::trunc) << filled;
+  EXPECT_EQ(cost_learning::ReadSegmentLabelsCsv(second_, dir_ + "/iteration_1_queries.csv"),
+            cost_learning::SegmentLabels{1});
 }
 
 TEST_F(LabelQueueTest, UndoTakesBackTheClientsOwnLastLabels) {
