@@ -24,6 +24,9 @@
 #include "notebooks_export/run_data.h"
 #include "tests/fuzz/fuzz_util.h"
 #include "web/label_queue.h"
+#ifdef RLSF_FUZZ_LABEL_SERVER
+#include "tests/fuzz/label_server_target.h"
+#endif
 
 namespace rlsf::fuzz {
 
@@ -41,9 +44,13 @@ inline void ConfigTarget(const std::uint8_t* data, std::size_t size) {
   });
 }
 
-// The feedback CSV of `rlsf collect` / `fit-cost --feedback`, and the states CSV of `predict`.
+// The feedback CSV of `rlsf collect` / `fit-cost --feedback`, and the states CSV of `predict`;
+// after a line "--sum", the feedback file's checksum file (feedback.csv.sum, core/io.h).
 inline void FeedbackCsvTarget(const std::uint8_t* data, std::size_t size) {
-  const std::string path = WriteScratch("feedback.csv", AsText(data, size));
+  const auto [csv, sum] = SplitAt(AsText(data, size), "\n--sum\n");
+  const std::string path = WriteScratch("feedback.csv", csv);
+  std::filesystem::remove(ChecksumPath(path));
+  if (!sum.empty()) WriteScratch("feedback.csv.sum", sum);
   ExpectReadOrInputError([&] { (void)cost_learning::ReadFeedbackCsv(path); });
   ExpectReadOrInputError([&] { (void)cost_learning::ReadStatesCsv(path, 0); });
   ExpectReadOrInputError([&] { (void)cost_learning::ReadStatesCsv(path, 3); });
@@ -146,10 +153,17 @@ struct NamedTarget {
 };
 inline const std::vector<NamedTarget>& Targets() {
   static const std::vector<NamedTarget> targets = {
-      {"config_fuzz", ConfigTarget},        {"feedback_csv_fuzz", FeedbackCsvTarget},
-      {"label_file_fuzz", LabelFileTarget}, {"label_queue_fuzz", LabelQueueTarget},
-      {"model_file_fuzz", ModelFileTarget}, {"checkpoint_fuzz", CheckpointTarget},
-      {"run_folder_fuzz", RunFolderTarget}};
+      {"config_fuzz", ConfigTarget},
+      {"feedback_csv_fuzz", FeedbackCsvTarget},
+      {"label_file_fuzz", LabelFileTarget},
+      {"label_queue_fuzz", LabelQueueTarget},
+      {"model_file_fuzz", ModelFileTarget},
+      {"checkpoint_fuzz", CheckpointTarget},
+      {"run_folder_fuzz", RunFolderTarget},
+#ifdef RLSF_FUZZ_LABEL_SERVER
+      {"label_server_fuzz", LabelServerTarget},
+#endif
+  };
   return targets;
 }
 
