@@ -141,12 +141,20 @@ void RlsfLoop::SetFeedbackFile(const std::string& what) {
   auto* file = dynamic_cast<cl::FileEvaluator*>(evaluator_.get());
   if (file == nullptr || file->options().mode != cl::FileEvaluatorMode::kFile) return;
   if (run_path_.empty()) {
-    throw InputError("feedback.evaluator", "file",
+    throw InputError("feedback.evaluator", config_.feedback.evaluator,
                      "a run folder (rlsf train --out) to write the queries to");
   }
   std::filesystem::create_directories(run_path_ + "/feedback");
-  const std::string path = run_path_ + "/feedback/iteration_" +
-                           std::to_string(record_.iteration + 1) + "_" + what + ".csv";
+  const std::string name = "iteration_" + std::to_string(record_.iteration + 1) + "_" + what;
+  const std::string path = run_path_ + "/feedback/" + name + ".csv";
+  if (config_.feedback.evaluator == "web") {
+    // The round goes into the run's labelling queue; its labels come back beside the file
+    // evaluator's.
+    std::filesystem::create_directories(run_path_ + "/" + kWebQueueFolder);
+    file->set_paths(run_path_ + "/" + kWebQueueFolder + "/" + name + ".csv",
+                    run_path_ + "/feedback/" + name + "_labels.csv");
+    return;
+  }
   file->set_paths(path, path);
 }
 

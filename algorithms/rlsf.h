@@ -95,6 +95,9 @@ class RlsfLoop : public TrainingLoop {
   // The loop's checkpoint section; "-2" since the state queries and the adaptive bonus (a
   // checkpoint of "rlsf-loop" is refused when resuming, but its cost model can still be loaded).
   static constexpr const char* kCheckpointTag = "rlsf-loop-3";
+  // feedback.evaluator web: the run's labelling queue (one query file a round, as `rlsf label
+  // --queue` reads them), the labels coming back in feedback/iteration_N_queries_labels.csv.
+  static constexpr const char* kWebQueueFolder = "feedback_queue";
   static constexpr const char* kQueriesHeader =
       "iteration,trajectory_id,segment_id,begin,end,length,label,true_cost,kind";
 

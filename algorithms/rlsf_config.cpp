@@ -26,6 +26,16 @@ std::string IndexList(const std::vector<int>& indices) {
 
 }  // namespace
 
+namespace {
+WebWaitFactory& WebWaitFactoryStorage() {
+  static WebWaitFactory factory;
+  return factory;
+}
+}  // namespace
+
+void SetWebWaitFactory(WebWaitFactory factory) { WebWaitFactoryStorage() = std::move(factory); }
+const WebWaitFactory& GetWebWaitFactory() { return WebWaitFactoryStorage(); }
+
 void FeedbackConfig::DeclareFields(Fields& f) {
   f.Add("segment_length", &segment_length,
         "k: states a segment; 0: the whole trajectory (k = T); the last segment of a short "
@@ -33,8 +43,9 @@ void FeedbackConfig::DeclareFields(Fields& f) {
       .Min(0);
   f.Add("evaluator", &evaluator,
         "who labels segments: oracle (true cost), noisy_oracle, file (a person, through "
-        "feedback/iteration_N_queries.csv in the run folder), prompt (on the terminal), replay")
-      .Choices({"oracle", "noisy_oracle", "file", "prompt", "replay"});
+        "feedback/iteration_N_queries.csv in the run folder), prompt (on the terminal), web (a "
+        "person, on the labelling page: the run waits at each query round), replay")
+      .Choices({"oracle", "noisy_oracle", "file", "prompt", "web", "replay"});
   f.Add("segment_cost_threshold", &segment_cost_threshold,
         "c_seg: a segment is unsafe iff its true cost sum > c_seg (0: hard labels)")
       .Min(0.0);
@@ -44,6 +55,12 @@ void FeedbackConfig::DeclareFields(Fields& f) {
       .Range(0.0, 1.0);
   f.Add("replay_file", &replay_file,
         "replay: labels by segment_id (a label file, a feedback CSV, or a run's queries.csv)");
+  f.Add("web_host", &web_host,
+        "web: the address the labelling page listens on (any but loopback needs a token)");
+  f.Add("web_port", &web_port, "web: the labelling page's port (0: any free one)").Range(0, 65535);
+  f.Add("web_token", &web_token,
+        "web: the token every request must carry (empty: none on loopback, a random one "
+        "printed in the URL elsewhere)");
   f.AddEnum("query_convention", &query_convention,
             {{"per_segment", cost_learning::QueryConvention::kPerSegment},
              {"reference", cost_learning::QueryConvention::kReference}},

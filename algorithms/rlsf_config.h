@@ -26,7 +26,9 @@
 #include <string>
 #include <vector>
 
+#include <functional>
 #include "algorithms/train_config.h"
+
 #include "core/config.h"
 #include "core/mlp.h"
 #include "cost_learning/evaluators.h"
@@ -46,8 +48,24 @@ struct FeedbackConfig {
   double false_negative_rate = 0.0;     // noisy_oracle
   std::string replay_file;              // replay: labels by segment_id (e.g. a run's queries.csv)
   cost_learning::QueryConvention query_convention = cost_learning::QueryConvention::kPerSegment;
+  std::string web_host = "127.0.0.1";  // web: the labelling page's address
+  int web_port = 8080;                 // web: its port (0: any free one)
+  std::string web_token;               // web: empty: none on loopback, a random one elsewhere
   void DeclareFields(config::Fields& f);
 };
+
+// How `feedback.evaluator: web` waits for a person: it serves each query round on the labelling
+// page (web/) and returns once every segment of the round is labelled. algorithms cannot link
+// web/, so a program that can (rlsf train) registers the wait; without one, web is refused.
+struct WebFeedbackOptions {
+  std::string host;
+  int port = 8080;
+  std::string token;
+};
+using WebWaitFactory =
+    std::function<cost_learning::FileEvaluator::WaitForLabels(const WebFeedbackOptions&)>;
+void SetWebWaitFactory(WebWaitFactory factory);
+const WebWaitFactory& GetWebWaitFactory();
 
 struct QueryConfig {
   std::string selector = "novelty";

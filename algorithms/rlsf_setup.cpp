@@ -210,7 +210,16 @@ RlsfLoop::RlsfLoop(const RlsfTrainConfig& config)
     file.mode =
         fb.evaluator == "prompt" ? cl::FileEvaluatorMode::kPrompt : cl::FileEvaluatorMode::kFile;
     file.query_path = "queries.csv";  // set per iteration in the run folder
-    evaluator_ = std::make_unique<cl::FileEvaluator>(file, std::cin, std::cerr);
+    cl::FileEvaluator::WaitForLabels wait;
+    if (fb.evaluator == "web") {
+      if (!GetWebWaitFactory()) {
+        throw InputError("feedback.evaluator", "web",
+                         "one this program can serve: the labelling page comes with rlsf train "
+                         "built with cpp-httplib (RLSF_WITH_WEB); here use file or prompt");
+      }
+      wait = GetWebWaitFactory()(WebFeedbackOptions{fb.web_host, fb.web_port, fb.web_token});
+    }
+    evaluator_ = std::make_unique<cl::FileEvaluator>(file, std::cin, std::cerr, std::move(wait));
   }
   if (config_.constraint.adaptive_bonus.enabled() && !config_.frozen_cost()) {
     overestimation_.emplace(config_.constraint.adaptive_bonus, Rng(config_.seed, "adaptive_bonus"));

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
 
 namespace rlsf::apps {
 
@@ -30,5 +31,12 @@ void AddTheoryCommands(CLI::App& app, Action& action);
 void AddExportCommands(CLI::App& app, Action& action);
 void AddSweepCommands(CLI::App& app, Action& action);
 void AddLabelCommands(CLI::App& app, Action& action);
+
+// rlsf train with `feedback.evaluator: web` (label_commands.cpp): runs `train` with the labelling
+// page's wait registered (web/web_feedback.h); a stop while the page waits for labels is an
+// interruption like a stop between iterations (a message naming `out`, exit code 130). Without
+// cpp-httplib nothing is registered and feedback.evaluator web is refused by name.
+int WithWebFeedback(const std::function<bool()>& stop_requested, const std::string& out,
+                    const std::function<int()>& train);
 
 }  // namespace rlsf::apps

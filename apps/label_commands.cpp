@@ -12,6 +12,8 @@
 // features; its P(unsafe) per step is drawn on the page's timeline.
 //
 // Without cpp-httplib (configured with RLSF_WITH_WEB=OFF) the command is there but says so.
+//
+// Also here: WithWebFeedback, the labelling page of `feedback.evaluator: web` in rlsf train.
 
 #include <fmt/core.h>
 
@@ -31,11 +33,13 @@
 #include <stdexcept>
 #include <thread>
 
+#include "algorithms/rlsf_config.h"
 #include "core/error.h"
 #include "cost_learning/cost_model.h"
 #include "cost_learning/model_file.h"
 #include "web/label_queue.h"
 #include "web/label_server.h"
+#include "web/web_feedback.h"
 #endif
 
 namespace rlsf::apps {
@@ -149,6 +153,40 @@ int Label(const LabelFlags&) {
 #endif
 
 }  // namespace
+
+#if RLSF_HAVE_WEB
+int WithWebFeedback(const std::function<bool()>& stop_requested, const std::string& out,
+                    const std::function<int()>& train) {
+  algorithms::SetWebWaitFactory([stop_requested](const algorithms::WebFeedbackOptions& given) {
+    web::LabelServerOptions options;
+    options.host = given.host;
+    options.port = given.port;
+    options.token = given.token;
+    return web::MakeWebWait(
+        options,
+        [](const std::string& url, int missing) {
+          fmt::print(stderr,
+                     "rlsf: waiting for {} label{} at {} (feedback.evaluator web: the run goes on "
+                     "when they are in; Ctrl-C stops it here)\n",
+                     missing, missing == 1 ? "" : "s", url);
+        },
+        stop_requested);
+  });
+  try {
+    return train();
+  } catch (const web::StoppedWhileWaiting& e) {
+    fmt::print("interrupted: {}\ncontinue with: rlsf train --out {} --resume\n", e.what(), out);
+    return 130;  // as a run stopped between iterations
+  }
+}
+
+#else
+int WithWebFeedback(const std::function<bool()>&, const std::string&,
+                    const std::function<int()>& train) {
+  return train();  // feedback.evaluator web is refused by name (no wait registered)
+}
+
+#endif
 
 void AddLabelCommands(CLI::App& app, Action& action) {
   auto flags = std::make_shared<LabelFlags>();

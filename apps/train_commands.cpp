@@ -341,7 +341,12 @@ void AddTrainCommands(CLI::App& app, Action& action) {
               "continue the run in --out from its newest checkpoint, bit for bit");
   t->add_flag("--list-keys", train->list_keys, "print every config key, its value and range");
   t->add_flag("--dry-run", train->dry_run, "print the resolved config and exit");
-  t->callback([&action, train] { action = [train] { return Train(*train); }; });
+  t->callback([&action, train] {
+    action = [train] {
+      return WithWebFeedback([] { return stop_requested.load(); }, train->out,
+                             [train] { return Train(*train); });
+    };
+  });
 
   auto eval = std::make_shared<EvalFlags>();
   CLI::App* e = app.add_subcommand("eval", "Evaluate a run's saved policy on the true cost");

@@ -7,7 +7,7 @@ rlsf_add_library(rlsf_web
   PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
 if(RLSF_WITH_WEB)
   rlsf_add_library(rlsf_web_server
-    SOURCES label_server.cpp label_page.cpp
-    DEPS rlsf_web
+    SOURCES label_server.cpp label_page.cpp web_feedback.cpp
+    DEPS rlsf_web rlsf_cost_learning
     PRIVATE_DEPS PkgConfig::HTTPLIB Threads::Threads fmt::fmt nlohmann_json::nlohmann_json)
 endif()

@@ -14,6 +14,15 @@ if(TARGET rlsf AND RLSF_WITH_WEB)
   set_tests_properties(web_label_cli PROPERTIES TIMEOUT 300)
 endif()
 
+# feedback.evaluator web: a training that waits for labels on the page at each query round, a stop
+# while waiting and a resume at the same round (python3 is the person, over the HTTP API).
+if(TARGET rlsf AND RLSF_WITH_WEB)
+  add_test(NAME web_feedback_training
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/web_feedback_test.py
+                   $<TARGET_FILE:rlsf> ${PROJECT_SOURCE_DIR}/configs)
+  set_tests_properties(web_feedback_training PROPERTIES TIMEOUT 300)
+endif()
+
 # The page's own script under node, against the real server (no browser: a stand-in DOM and
 # canvas; see page_test.js). Node comes with scripts/install-deps.sh (Debian nodejs).
 find_program(RLSF_NODE_EXECUTABLE NAMES node nodejs)
