@@ -16,6 +16,7 @@
 #include "core/error.h"
 #include "core/run_dir.h"
 #include "tests/algorithms/train_util.h"
+#include "tests/testing/error_of.h"
 
 namespace rlsf::algorithms {
 namespace {
@@ -24,14 +25,7 @@ using test_util::ConfigPath;
 using test_util::Configure;
 using test_util::FreshFolder;
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using ::rlsf::testing::ErrorOf;
 
 void ExpectError(const std::vector<std::string>& overrides, const std::vector<std::string>& pieces,
                  const std::string& config = "pendulum_constrained_ppo_lag.yaml") {

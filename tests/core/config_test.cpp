@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "tests/testing/error_of.h"
 
 namespace rlsf::config {
 namespace {
@@ -65,14 +66,7 @@ struct Root {
   }
 };
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using ::rlsf::testing::ErrorOf;
 
 TEST(ConfigTest, DefaultsStayWithoutInput) {
   Root root;

@@ -13,6 +13,7 @@
 #include "core/error.h"
 #include "core/io.h"
 #include "core/run_dir.h"
+#include "tests/testing/error_of.h"
 
 namespace rlsf {
 namespace {
@@ -97,15 +98,7 @@ void Overwrite(const std::string& path, const std::string& content) {
   std::ofstream(path, std::ios::binary | std::ios::trunc) << content;
 }
 
-// The message of the InputError `read` throws ("" when it throws none).
-std::string ErrorOf(const std::function<void()>& read) {
-  try {
-    read();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using ::rlsf::testing::ErrorOf;
 
 TEST_F(IoTest, AChecksummedFileRefusesEveryFlippedByteAndATruncation) {
   const std::string path = (dir_ / "feedback.csv").string();

@@ -9,18 +9,12 @@
 #include <vector>
 
 #include "core/error.h"
+#include "tests/testing/error_of.h"
 
 namespace rlsf::cost_learning {
 namespace {
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using ::rlsf::testing::ErrorOf;
 
 // Rows i = first..first+n-1 of dimension 2: (i, -i).
 std::vector<float> Rows(int first, int n) {

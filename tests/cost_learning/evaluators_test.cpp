@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "tests/testing/error_of.h"
 
 namespace rlsf::cost_learning {
 namespace {
@@ -31,15 +32,7 @@ std::string ReadText(const std::string& path) {
 
 void WriteText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
-// The message of the InputError `f` throws ("" if none).
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using ::rlsf::testing::ErrorOf;
 
 void ExpectMentions(const std::string& message, const std::vector<std::string>& parts) {
   EXPECT_FALSE(message.empty()) << "no InputError thrown";

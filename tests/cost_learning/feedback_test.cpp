@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "core/error.h"
+#include "tests/testing/error_of.h"
 
 namespace rlsf::cost_learning {
 namespace {
@@ -20,14 +21,7 @@ std::string TempPath(const std::string& name) {
 
 void WriteText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using ::rlsf::testing::ErrorOf;
 
 TEST(CutSegmentsTest, ConsecutiveWithAShorterTail) {
   const std::vector<SegmentRange> segments = CutSegments(7, 3);

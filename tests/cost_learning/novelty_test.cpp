@@ -10,18 +10,12 @@
 #include <vector>
 
 #include "core/error.h"
+#include "tests/testing/error_of.h"
 
 namespace rlsf::cost_learning {
 namespace {
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using ::rlsf::testing::ErrorOf;
 
 constexpr int kDimension = 4;
 

@@ -12,18 +12,12 @@
 #include <vector>
 
 #include "core/error.h"
+#include "tests/testing/error_of.h"
 
 namespace rlsf::cost_learning {
 namespace {
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using ::rlsf::testing::ErrorOf;
 
 // A trajectory whose every one of `length` states is `state`.
 Trajectory Constant(const std::vector<float>& state, int length, double cost = 0.0) {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "tests/testing/error_of.h"
 
 namespace rlsf::experiments {
 namespace {
@@ -21,14 +22,7 @@ namespace fs = std::filesystem;
 const std::string kBase =
     std::string(RLSF_SOURCE_DIR) + "/configs/pendulum_constrained_ppo_lag.yaml";
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using ::rlsf::testing::ErrorOf;
 
 // A sweep file in a fresh folder beside a copy of nothing: `config` is relative to it.
 std::string WriteSweepFile(const std::string& name, const std::string& text) {

@@ -11,7 +11,6 @@
 
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -19,10 +18,13 @@
 #include "core/error.h"
 #include "cost_learning/evaluators.h"
 #include "cost_learning/feedback.h"
+#include "tests/testing/error_of.h"
 #include "tests/web/queue_fixture.h"
 
 namespace rlsf::web {
 namespace {
+
+using ::rlsf::testing::ErrorOf;
 
 using testing::QueueFolder;
 
@@ -133,30 +135,22 @@ TEST_F(LabelQueueTest, FilesChangedSinceTheyWereWrittenAreRefused) {
     text[at] = text[at] == '9' ? '8' : static_cast<char>(text[at] + 1);
     std::ofstream(dir_ + "/" + name, std::ios::binary | std::ios::trunc) << text;
   };
-  const auto error_of = [](const std::function<void()>& read) -> std::string {
-    try {
-      read();
-    } catch (const InputError& e) {
-      return e.what();
-    }
-    return "";
-  };
   const std::vector<cost_learning::SegmentQuery> queries = AllQueries();
   flip_digit("labels.csv");
-  EXPECT_NE(error_of([&] {
+  EXPECT_NE(ErrorOf([&] {
               cost_learning::ReadSegmentLabelsCsv(queries, dir_ + "/labels.csv");
             }).find(dir_ + "/labels.csv: changed since rlsf wrote it"),
             std::string::npos);
-  EXPECT_NE(error_of([&] { cost_learning::ReplayEvaluator replay(dir_ + "/labels.csv"); }), "");
+  EXPECT_NE(ErrorOf([&] { cost_learning::ReplayEvaluator replay(dir_ + "/labels.csv"); }), "");
   flip_digit("feedback.csv");
-  EXPECT_NE(error_of([&] {
+  EXPECT_NE(ErrorOf([&] {
               cost_learning::ReadFeedbackCsv(dir_ + "/feedback.csv");
             }).find(dir_ + "/feedback.csv: changed since rlsf wrote it"),
             std::string::npos);
 
   const std::string original = Read("iteration_1_queries.csv");
   flip_digit("iteration_1_queries.csv");
-  EXPECT_NE(error_of([&] {
+  EXPECT_NE(ErrorOf([&] {
               LabelQueue queue(dir_);
             }).find(dir_ + "/iteration_1_queries.csv: changed since rlsf wrote it"),
             std::string::npos);
