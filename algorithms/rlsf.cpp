@@ -66,9 +66,8 @@ IterationReport RlsfLoop::RunIteration() {
   MetricsRow row = IterationMetrics(inferred, learner_limit);
   record_.last_row = row;
   if (!run_path_.empty()) {
-    WriteFileAtomically(run_path_ + "/" + kCostModelFile, [&](std::ostream& out) {
-      cl::WriteCostModelSection(cost_.features, cost_.threshold, *cost_.model, out);
-    });
+    cl::WriteCostModelFile(cost_.features, cost_.threshold, *cost_.model,
+                           run_path_ + "/" + kCostModelFile);
   }
   return MakeReport(record_, runner_, std::move(row), true);
 }

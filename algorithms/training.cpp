@@ -19,16 +19,6 @@ namespace {
 // FNV-1a); 1 (read still): no trailer.
 constexpr std::uint32_t kCheckpointVersion = 3;
 constexpr const char* kRunLogs[] = {"metrics.csv", "queries.csv"};
-constexpr const char* kChecksumTag = "rlsf-checksum";
-
-std::string TrailerOf(const std::string& payload) {
-  std::ostringstream out;
-  BinaryWriter writer(out);
-  writer.Tag(kChecksumTag);
-  writer.Pod<std::uint64_t>(payload.size());
-  writer.Pod<std::uint64_t>(Fnv1a64(payload.data(), payload.size()));
-  return out.str();
-}
 
 }  // namespace
 
@@ -96,7 +86,7 @@ void WriteCheckpointFile(const TrainingLoop& loop, double wall_seconds, std::ost
   writer.Tag("end");
   const std::string payload = out.str();
   file.write(payload.data(), static_cast<std::streamsize>(payload.size()));
-  const std::string trailer = TrailerOf(payload);
+  const std::string trailer = ChecksumTrailer(payload);
   file.write(trailer.data(), static_cast<std::streamsize>(trailer.size()));
 }
 
@@ -113,15 +103,9 @@ std::string ReadCheckpointBytes(const std::string& path) {
     reader.Corrupt("version", std::to_string(version) + " (this build reads 1 to " +
                                   std::to_string(kCheckpointVersion) + ")");
   }
-  const std::size_t trailer = TrailerOf("").size();
-  if (bytes.size() < trailer) reader.Corrupt("checksum", "missing (the file is truncated)");
-  const std::string payload = bytes.substr(0, bytes.size() - trailer);
-  if (bytes.compare(payload.size(), trailer, TrailerOf(payload)) != 0) {
-    throw InputError("checkpoint " + path, "a checksum that does not match its content",
-                     "a checkpoint as rlsf train wrote it (this one was changed or truncated "
-                     "since; resume from an earlier one, or delete it)");
-  }
-  return payload;
+  return WithoutChecksumTrailer(bytes, "checkpoint " + path,
+                                "a checkpoint as rlsf train wrote it (this one was changed or "
+                                "truncated since; resume from an earlier one, or delete it)");
 }
 
 double ReadCheckpointFile(const std::string& path, TrainingLoop* loop,

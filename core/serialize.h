@@ -7,7 +7,9 @@
 #include <cstdint>
 #include <istream>
 #include <ostream>
+#include <sstream>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -106,5 +108,31 @@ class BinaryReader {
   std::istream& in_;
   std::string what_;
 };
+
+// The trailer that ends checkpoints and model files: tag "rlsf-checksum", the size of what precedes
+// it and that payload's FNV-1a.
+inline std::string ChecksumTrailer(std::string_view payload) {
+  std::ostringstream out;
+  BinaryWriter writer(out);
+  writer.Tag("rlsf-checksum");
+  writer.Pod<std::uint64_t>(payload.size());
+  writer.Pod<std::uint64_t>(Fnv1a64(payload.data(), payload.size()));
+  return out.str();
+}
+
+// `bytes` less its trailer, once the trailer matches what precedes it; otherwise InputError naming
+// `what` (a file changed or truncated since it was written) and what was `expected`.
+inline std::string WithoutChecksumTrailer(const std::string& bytes, const std::string& what,
+                                          const std::string& expected) {
+  const std::size_t trailer = ChecksumTrailer("").size();
+  if (bytes.size() < trailer) {
+    throw InputError(what + ": checksum", "missing (the file is truncated)", expected);
+  }
+  std::string payload = bytes.substr(0, bytes.size() - trailer);
+  if (bytes.compare(payload.size(), trailer, ChecksumTrailer(payload)) != 0) {
+    throw InputError(what, "a checksum that does not match its content", expected);
+  }
+  return payload;
+}
 
 }  // namespace rlsf

@@ -1,6 +1,8 @@
 #include "cost_learning/model_file.h"
 
 #include <fstream>
+#include <iterator>
+#include <sstream>
 
 #include "core/error.h"
 #include "core/io.h"
@@ -11,6 +13,10 @@ namespace {
 // Version 2 adds the extra features' names after the indices; version 1 files (none) still load.
 constexpr const char* kFormat = "rlsf-cost-model-2";
 constexpr const char* kFormatVersion1 = "rlsf-cost-model-1";
+// A model file: this tag and its version, the section, then a checksum trailer
+// (core/serialize.h). Files of before (a bare section) are still read, without a checksum.
+constexpr const char* kFileTag = "rlsf-cost-model-file";
+constexpr std::uint32_t kFileVersion = 3;
 }  // namespace
 
 void WriteCostModelSection(const FeatureSpec& features, double threshold, const CostModel& model,
@@ -53,15 +59,49 @@ SavedCostModel ReadCostModelSection(std::istream& in, const std::string& what) {
   return saved;
 }
 
+void WriteCostModelFile(const FeatureSpec& features, double threshold, const CostModel& model,
+                        const std::string& path) {
+  std::ostringstream payload;
+  BinaryWriter writer(payload);
+  writer.Tag(kFileTag);
+  writer.Pod<std::uint32_t>(kFileVersion);
+  WriteCostModelSection(features, threshold, model, payload);
+  const std::string bytes = payload.str();
+  WriteFileAtomically(path, [&](std::ostream& out) { out << bytes << ChecksumTrailer(bytes); });
+}
+
 void SaveCostModel(const SavedCostModel& saved, const std::string& path) {
-  WriteFileAtomically(path, [&](std::ostream& out) {
-    WriteCostModelSection(saved.features, saved.threshold, *saved.model, out);
-  });
+  WriteCostModelFile(saved.features, saved.threshold, *saved.model, path);
+}
+
+std::string ReadCostModelFileSection(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "cannot be opened", "a cost model file written by rlsf");
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string what = "cost model file " + path;
+  std::istringstream head(bytes);
+  BinaryReader reader(head, what);
+  std::string tag;
+  try {
+    tag = reader.String("format tag", 256);
+  } catch (const InputError&) {
+  }
+  if (tag != kFileTag) return bytes;  // a file of before the checksum: the bare section
+  const std::string payload = WithoutChecksumTrailer(
+      bytes, what, "a cost model file as rlsf wrote it (this one was changed or truncated since)");
+  std::istringstream section(payload);
+  BinaryReader header(section, what);
+  header.ExpectTag(kFileTag);
+  const auto version = header.Pod<std::uint32_t>("version");
+  if (version != kFileVersion) {
+    header.Corrupt("version", std::to_string(version) + " (this build reads up to " +
+                                  std::to_string(kFileVersion) + ")");
+  }
+  return payload.substr(static_cast<std::size_t>(section.tellg()));
 }
 
 SavedCostModel LoadCostModel(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot be opened", "a cost model file written by rlsf");
+  std::istringstream in(ReadCostModelFileSection(path));
   return ReadCostModelSection(in, "cost model file " + path);
 }
 

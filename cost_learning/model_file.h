@@ -17,8 +17,15 @@ struct SavedCostModel {
   std::unique_ptr<CostModel> model;
 };
 
+// A model file (format 3): a header, the section below, and a checksum over the whole; a flipped
+// byte anywhere or a truncated file is an InputError naming it. Files of before (a bare section,
+// no checksum) still load.
 void SaveCostModel(const SavedCostModel& saved, const std::string& path);
+void WriteCostModelFile(const FeatureSpec& features, double threshold, const CostModel& model,
+                        const std::string& path);
 SavedCostModel LoadCostModel(const std::string& path);
+// The file's section (WriteCostModelSection's bytes) once its checksum is verified.
+std::string ReadCostModelFileSection(const std::string& path);
 
 // The same content as a section of another stream (RLSF checkpoints hold one, so that a cost model
 // can be loaded from a checkpoint as is). `what` names the stream in errors.

@@ -22,6 +22,7 @@
 
 #include "core/run_dir.h"
 #include "core/serialize.h"
+#include "cost_learning/model_file.h"
 #include "tests/algorithms/train_util.h"
 
 namespace rlsf::algorithms {
@@ -96,7 +97,10 @@ std::string RunDigest(const std::string& dir, int* rows) {
   for (const char* file : {"queries.csv", "cost_model.bin"}) {
     const std::string path = dir + "/" + file;
     if (!std::filesystem::exists(path)) continue;
-    const std::string bytes = ReadTextFile(path);
+    // The model's own bytes, without the file's header and checksum.
+    const std::string bytes = std::string(file) == "cost_model.bin"
+                                  ? cost_learning::ReadCostModelFileSection(path)
+                                  : ReadTextFile(path);
     hash = Fnv1a64(file, std::char_traits<char>::length(file), hash);
     hash = Fnv1a64(bytes.data(), bytes.size(), hash);
   }

@@ -2,13 +2,18 @@
 
 #include <gtest/gtest.h>
 #include <sys/resource.h>
+#include <unistd.h>
 
+#include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <numeric>
 #include <sstream>
 
 #include "core/error.h"
 #include "core/serialize.h"
 #include "cost_learning/fitter.h"
+#include "cost_learning/model_file.h"
 #include "tests/testing/gradient_check.h"
 
 namespace rlsf::cost_learning {
@@ -132,6 +137,54 @@ TEST(CostModelTest, CorruptStreamIsAnInputError) {
   EXPECT_THROW(ReadCostModel(truncated), InputError);
   std::stringstream unknown("\x05\0\0\0\0\0\0\0nope!" + std::string(20, '\0'));
   EXPECT_THROW(ReadCostModel(unknown), InputError);
+}
+
+// A model file proves its integrity: every byte of a small file (an MLP and a logistic model,
+// feature indices, extra features, threshold) flipped in turn is refused with an error naming the
+// file, as is the file cut short; the file itself still loads, with the same predictions.
+TEST(CostModelTest, AFlippedByteAnywhereInAModelFileIsRefused) {
+  const FeedbackSet data = RandomFeedback(3, 6, 7);
+  const std::string path =
+      ::testing::TempDir() + "rlsf_flipped_model_" + std::to_string(::getpid()) + ".bin";
+  for (const std::string kind : {"mlp_relu", "logistic"}) {
+    SCOPED_TRACE(kind);
+    SavedCostModel saved;
+    saved.model = MakeModel(kind, 3, data);
+    saved.features.indices = {0, 2, 1};
+    saved.features.extra_features = {"speed"};
+    saved.threshold = 0.4;
+    SaveCostModel(saved, path);
+    std::ifstream in(path, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    ASSERT_GT(bytes.size(), 64u);
+    int accepted = 0;
+    for (std::size_t i = 0; i <= bytes.size(); ++i) {
+      std::string damaged = bytes;
+      if (i < bytes.size()) {
+        damaged[i] = static_cast<char>(damaged[i] ^ 0x10);
+      } else {
+        damaged.resize(bytes.size() - 3);  // cut short
+      }
+      std::ofstream(path, std::ios::binary | std::ios::trunc) << damaged;
+      try {
+        LoadCostModel(path);
+        ++accepted;
+        ADD_FAILURE() << "byte " << i << " of " << bytes.size() << " changed: accepted";
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+      }
+      if (accepted > 3) break;
+    }
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+    const SavedCostModel back = LoadCostModel(path);
+    EXPECT_EQ(back.features.indices, saved.features.indices);
+    EXPECT_EQ(back.threshold, saved.threshold);
+    std::vector<float> a(data.rows()), b(data.rows());
+    saved.model->Logits(data.features().data(), static_cast<int>(data.rows()), a.data());
+    back.model->Logits(data.features().data(), static_cast<int>(data.rows()), b.data());
+    EXPECT_EQ(a, b);
+  }
+  std::remove(path.c_str());
 }
 
 // Regressions of the model-file fuzz target: a corrupt size or dimension is an InputError, found
