@@ -50,5 +50,6 @@ endif()
 if(TARGET rlsf)
   add_test(NAME apps_sweep_kill_soak_short
            COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/sweep_kill_soak.sh 3 $<TARGET_FILE:rlsf>)
-  set_tests_properties(apps_sweep_kill_soak_short PROPERTIES TIMEOUT 300 LABELS sweep)
+  # 25 s in the normal build; under AddressSanitizer (make sanitize) its sweep runs 15x slower.
+  set_tests_properties(apps_sweep_kill_soak_short PROPERTIES TIMEOUT 1200 LABELS sweep)
 endif()
