@@ -9,6 +9,7 @@ up and when its animation had moved one step. Prints JSON with every load and th
 
 import json
 import os
+import shutil
 import statistics
 import sys
 import tempfile
@@ -35,9 +36,10 @@ let titled = null, first = null;
 def main():
     binary = sys.argv[1]
     loads = int(sys.argv[sys.argv.index("--loads") + 1]) if "--loads" in sys.argv else 7
-    queue = make_queue(binary, tempfile.mkdtemp(prefix="rlsf_page_bench_"), episodes=4)
+    work = tempfile.mkdtemp(prefix="rlsf_page_bench_")
+    queue = make_queue(binary, work, episodes=4)
     server, url = start_server(binary, queue)
-    driver = browser()
+    driver = browser(work)
     driver.set_script_timeout(30)
     shown, playing = [], []
     try:
@@ -50,6 +52,7 @@ def main():
         driver.quit()
         server.terminate()
         server.wait(timeout=10)
+        shutil.rmtree(work, ignore_errors=True)
     json.dump({"benchmark": "label_page_first_segment", "queue_segments": 40, "loads": loads,
                "first_segment_shown_ms": shown, "first_step_played_ms": playing,
                "median_shown_ms": statistics.median(shown),

@@ -183,7 +183,9 @@ class FileEvaluatorTest : public ::testing::Test {
   }
   void TearDown() override {
     std::filesystem::remove(query_path_);
+    std::filesystem::remove(ChecksumPath(query_path_));
     std::filesystem::remove(label_path_);
+    std::filesystem::remove(ChecksumPath(label_path_));
   }
 
   // Fills the `label` column of the query file: `labels` by segment, on the first row only, or

@@ -131,6 +131,7 @@ TEST(FeedbackCsvTest, RoundTrip) {
   EXPECT_EQ(back.true_costs()[1], 1.0);
   EXPECT_TRUE(std::isnan(back.true_costs()[2]));
   std::filesystem::remove(path);
+  std::filesystem::remove(ChecksumPath(path));
 }
 
 TEST(FeedbackCsvTest, BadCellsNameFileLineAndColumn) {
@@ -161,6 +162,7 @@ TEST(FeedbackCsvTest, BadCellsNameFileLineAndColumn) {
   message = ErrorOf([&] { ReadFeedbackCsv(path + ".missing"); });
   EXPECT_NE(message.find("cannot be opened"), std::string::npos) << message;
   std::filesystem::remove(path);
+  std::filesystem::remove(ChecksumPath(path));
 }
 
 TEST(FeedbackCsvTest, FailedWriteLeavesNothingBehind) {
@@ -183,6 +185,7 @@ TEST(StatesCsvTest, FeaturesOnlyOrFeedbackFormat) {
   const std::string message = ErrorOf([&] { ReadStatesCsv(path, 3); });
   EXPECT_NE(message.find("2 feature columns, the model reads 3"), std::string::npos) << message;
   std::filesystem::remove(path);
+  std::filesystem::remove(ChecksumPath(path));
 }
 
 }  // namespace

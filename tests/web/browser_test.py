@@ -12,6 +12,7 @@ page's progress line must say so. With --screenshot PNG it also saves the page a
 import csv
 import os
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -47,13 +48,13 @@ def start_server(binary, queue):
     raise SystemExit("FAIL: rlsf label printed no URL")
 
 
-def browser():
+def browser(work):
     options = Options()
     options.binary_location = "/usr/bin/chromium"
     for flag in ["--headless=new", "--no-sandbox", "--disable-gpu", "--disable-quic",
                  "--no-first-run", "--disable-background-networking",
                  "--disable-component-update", "--disable-sync", "--window-size=1400,900",
-                 "--user-data-dir=" + tempfile.mkdtemp(prefix="rlsf_chromium_")]:
+                 "--user-data-dir=" + os.path.join(work, "chromium")]:
         options.add_argument(flag)
     return webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=options)
 
@@ -76,9 +77,17 @@ def wait_saved(driver, segment, label):
 def main():
     binary = sys.argv[1]
     screenshot = sys.argv[sys.argv.index("--screenshot") + 1] if "--screenshot" in sys.argv else None
-    queue = make_queue(binary, tempfile.mkdtemp(prefix="rlsf_browser_"), episodes=2)
+    work = tempfile.mkdtemp(prefix="rlsf_browser_")
+    try:
+        run(binary, screenshot, work)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def run(binary, screenshot, work):
+    queue = make_queue(binary, work, episodes=2)
     server, url = start_server(binary, queue)
-    driver = browser()
+    driver = browser(work)
     expected = {}
     try:
         driver.get(url)

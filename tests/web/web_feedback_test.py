@@ -15,6 +15,7 @@ import csv
 import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -79,6 +80,13 @@ def label_of(segment_id):
 def main():
     binary, config_dir = sys.argv[1], sys.argv[2]
     work = tempfile.mkdtemp(prefix="rlsf_web_feedback_")
+    try:
+        check(binary, config_dir, work)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def check(binary, config_dir, work):
     out = os.path.join(work, "run")
     command = [binary, "train", "--config",
                os.path.join(config_dir, "pendulum_constrained_rlsf.yaml")]
