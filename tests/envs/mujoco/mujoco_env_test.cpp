@@ -20,15 +20,16 @@
 #include "envs/mujoco/circle.h"
 #include "tests/envs/mujoco/allocation_counter.h"
 #include "tests/envs/mujoco/test_util.h"
+#include "tests/testing/error_of.h"
 
 namespace rlsf::envs::mujoco {
 namespace {
 
+using ::rlsf::testing::ErrorOf;
 using testing::Cost;
 using testing::Qpos;
 using testing::Qvel;
 using testing::ScratchModelDir;
-using testing::ThrownMessage;
 
 TEST(ModelDirectory, DefaultsToTheSourceFolderAndHoldsEveryModel) {
   if (std::getenv("RLSF_MODEL_DIR") != nullptr) GTEST_SKIP() << "RLSF_MODEL_DIR is set";
@@ -50,7 +51,7 @@ TEST(ModelDirectory, EnvironmentVariableOverridesIt) {
 
 TEST(LoadModel, MissingFileNamesTheFileAndQuotesMuJoCo) {
   ScratchModelDir scratch("missing");
-  const std::string message = ThrownMessage([] { MakePointCircle(); });
+  const std::string message = ErrorOf([] { MakePointCircle(); });
   EXPECT_NE(message.find((scratch.path() / "point.xml").string()), std::string::npos) << message;
   EXPECT_NE(message.find("MuJoCo: XML parse error"), std::string::npos) << message;
   EXPECT_NE(message.find("FILE_NOT_FOUND"), std::string::npos) << message;
@@ -60,14 +61,14 @@ TEST(LoadModel, MissingFileNamesTheFileAndQuotesMuJoCo) {
 TEST(LoadModel, MalformedFileNamesTheFileAndQuotesMuJoCo) {
   ScratchModelDir scratch("malformed");
   std::ofstream(scratch.path() / "inverted_pendulum.xml") << "<mujoco><worldbody><body></mujoco>";
-  const std::string message = ThrownMessage([] { MakeBiasedPendulum(); });
+  const std::string message = ErrorOf([] { MakeBiasedPendulum(); });
   EXPECT_NE(message.find((scratch.path() / "inverted_pendulum.xml").string()), std::string::npos)
       << message;
   EXPECT_NE(message.find("MISMATCHED_ELEMENT"), std::string::npos) << message;
 
   std::ofstream(scratch.path() / "point.xml")
       << "<mujoco><worldbody><geom type='sphere' size='0.1' colour='red'/></worldbody></mujoco>";
-  const std::string schema = ThrownMessage([] { MakePointCircle(); });
+  const std::string schema = ErrorOf([] { MakePointCircle(); });
   EXPECT_NE(schema.find("point.xml"), std::string::npos) << schema;
   EXPECT_NE(schema.find("unrecognized attribute: 'colour'"), std::string::npos) << schema;
 }
@@ -77,7 +78,7 @@ TEST(LoadModel, ModelOfTheWrongShapeIsRejected) {
   // A valid model, but not the cart-pole the task reads.
   std::filesystem::copy_file(std::filesystem::path(RLSF_TEST_MODEL_DIR) / "point.xml",
                              scratch.path() / "inverted_pendulum.xml");
-  const std::string message = ThrownMessage([] { MakeBiasedPendulum(); });
+  const std::string message = ErrorOf([] { MakeBiasedPendulum(); });
   EXPECT_NE(message.find("inverted_pendulum.xml: nq"), std::string::npos) << message;
   EXPECT_NE(message.find("got '3'"), std::string::npos) << message;
 }
@@ -96,7 +97,7 @@ TEST(Step, WrongActionDimensionThrowsNamingTaskAndSizes) {
   Transition transition(env->spec().obs_dim);
   env->Reset(1, state.get(), transition.observation);
   const std::vector<double> three = {0.1, 0.2, 0.3};
-  const std::string message = ThrownMessage([&] { env->Step(three, state.get(), &transition); });
+  const std::string message = ErrorOf([&] { env->Step(three, state.get(), &transition); });
   EXPECT_EQ(message,
             "point_circle action: got '3 values', expected 2 values (action_dim of "
             "point_circle)");
@@ -112,7 +113,7 @@ TEST(Step, NonFiniteActionThrowsAndLeavesTheStateUntouched) {
   const std::vector<double> qpos_before(env->PhysicsData(*state).qpos,
                                         env->PhysicsData(*state).qpos + 3);
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  const std::string message = ThrownMessage([&] {
+  const std::string message = ErrorOf([&] {
     env->Step(std::vector<double>{0.5, nan}, state.get(), &transition);
   });
   EXPECT_EQ(message, "point_circle action[1]: got 'nan', expected a finite value");

@@ -26,6 +26,7 @@
 #include "tests/envs/mujoco/allocation_counter.h"
 #include "tests/envs/mujoco/test_util.h"
 #include "tests/envs/navigation/test_layouts.h"
+#include "tests/testing/error_of.h"
 
 namespace rlsf::envs::mujoco {
 namespace {
@@ -35,9 +36,9 @@ using navigation::Point2;
 using navigation::Pose2;
 using navigation::testing::GoalLayout;
 using navigation::testing::PushLayout;
+using ::rlsf::testing::ErrorOf;
 using testing::Cost;
 using testing::ScratchModelDir;
-using testing::ThrownMessage;
 
 constexpr double kPi = std::numbers::pi;
 
@@ -373,20 +374,20 @@ TEST(NavigationInput, AHandMadeLayoutMustKeepThePlacementRule) {
 TEST(NavigationModelFile, MissingOrBrokenModelsNameTheFileAndQuoteMuJoCo) {
   ScratchModelDir scratch("navigation");
   const auto make = [] { Make(NavigationTaskType::kPush, RobotKind::kCar); };
-  std::string message = ThrownMessage(make);
+  std::string message = ErrorOf(make);
   EXPECT_NE(message.find((scratch.path() / "car_push.xml").string()), std::string::npos) << message;
   EXPECT_NE(message.find("FILE_NOT_FOUND"), std::string::npos) << message;
   // The task's model without the robot's file it includes.
   const std::filesystem::path source(RLSF_TEST_MODEL_DIR);
   std::filesystem::copy_file(source / "car_push.xml", scratch.path() / "car_push.xml");
-  message = ThrownMessage(make);
+  message = ErrorOf(make);
   EXPECT_NE(message.find("car_push.xml"), std::string::npos) << message;
   EXPECT_NE(message.find("car.xml"), std::string::npos) << message;
   EXPECT_NE(message.find("Include error"), std::string::npos) << message;
   // A model without the box the task places.
   std::filesystem::copy_file(source / "car.xml", scratch.path() / "car.xml");
   std::filesystem::copy_file(source / "car.xml", scratch.path() / "car_goal.xml");
-  message = ThrownMessage([] { Make(NavigationTaskType::kGoal, RobotKind::kCar); });
+  message = ErrorOf([] { Make(NavigationTaskType::kGoal, RobotKind::kCar); });
   EXPECT_NE(message.find("car_goal.xml: nq"), std::string::npos) << message;
   // With both files the task builds.
   EXPECT_NO_THROW(make());

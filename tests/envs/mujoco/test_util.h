@@ -102,16 +102,6 @@ inline Transition StepFrom(const MujocoEnvironment& env, const std::vector<doubl
   return transition;
 }
 
-// What `action` threw as InputError, or "(nothing thrown)".
-inline std::string ThrownMessage(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const InputError& error) {
-    return error.what();
-  }
-  return "(nothing thrown)";
-}
-
 // Points $RLSF_MODEL_DIR at a fresh scratch folder for the scope's lifetime.
 class ScratchModelDir {
  public:
