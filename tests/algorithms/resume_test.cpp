@@ -227,9 +227,11 @@ TEST(ResumeTest, CheckpointOfAnotherRunIsRefused) {
   std::filesystem::remove_all(dir);
 }
 
-// A checkpoint proves its integrity: one flipped byte anywhere (every byte of its first and last
-// 256, and 400 spread over the rest) is refused with an error naming the file, and the run's own
-// file still loads; a file of a newer format version is refused naming the version.
+// A checkpoint proves its integrity: each of its bytes flipped in turn is refused by its checksum
+// with an error naming the file (ReadCheckpointBytes, what every reader of a checkpoint starts
+// with); 900 of them also by the whole read into a loop (every byte of the first and last 256,
+// and 400 spread over the rest); the run's own file still loads; a file of a newer format version
+// is refused naming the version.
 TEST(ResumeTest, AFlippedByteAnywhereInACheckpointIsRefused) {
   const ConfiguredTrainer trainer =
       Configure(ConfigPath("pendulum_constrained_rlsf.yaml"),
@@ -251,6 +253,24 @@ TEST(ResumeTest, AFlippedByteAnywhereInACheckpointIsRefused) {
   for (std::size_t k = 0; k < 400; ++k) positions.push_back(256 + k * (bytes.size() - 512) / 400);
   const std::string flipped = dir + "/flipped.ckpt";
   int accepted = 0;
+  std::ofstream(flipped, std::ios::binary | std::ios::trunc) << bytes;
+  // One byte changed in place and put back (a truncating rewrite per byte makes ext4 flush).
+  auto put = [&](std::size_t i, char c) {
+    std::fstream file(flipped, std::ios::binary | std::ios::in | std::ios::out);
+    file.seekp(static_cast<std::streamoff>(i));
+    file.put(c);
+  };
+  for (std::size_t i = 0; i < bytes.size() && accepted <= 3; ++i) {
+    put(i, static_cast<char>(bytes[i] ^ 0x5a));
+    try {
+      ReadCheckpointBytes(flipped);
+      ++accepted;
+      ADD_FAILURE() << "byte " << i << " of " << bytes.size() << " flipped: its checksum passed";
+    } catch (const InputError& e) {
+      if (std::string(e.what()).find(flipped) == std::string::npos) ADD_FAILURE() << e.what();
+    }
+    put(i, bytes[i]);
+  }
   for (const std::size_t i : positions) {
     std::string copy = bytes;
     copy[i] = static_cast<char>(copy[i] ^ 0x5a);
