@@ -21,6 +21,7 @@
 
 #include "core/error.h"
 #include "core/io.h"
+#include "core/serialize.h"
 
 namespace rlsf::web {
 namespace {
@@ -254,6 +255,18 @@ void LabelQueue::ReadQueryFiles() {
   }
 }
 
+namespace {
+
+// A log line's checksum: the FNV-1a of the line's JSON without its "fnv1a64" field (nlohmann::json
+// keeps keys sorted, so the text is the one that was written).
+std::string LineChecksum(json line) {
+  line.erase("fnv1a64");
+  const std::string text = line.dump();
+  return fmt::format("{:016x}", Fnv1a64(text.data(), text.size()));
+}
+
+}  // namespace
+
 void LabelQueue::ReplayLog(std::ostream* warnings) {
   std::string text;
   {
@@ -287,6 +300,18 @@ void LabelQueue::ReplayLog(std::ostream* warnings) {
         throw std::runtime_error(SystemError("cannot cut the torn last line of", log_path_));
       }
       break;
+    }
+    // Lines carry a checksum (logs of before have none on any line): a line changed since it was
+    // written is refused, not replayed as another label.
+    if (const auto sum = parsed.find("fnv1a64"); sum != parsed.end()) {
+      if (!sum->is_string() || sum->get<std::string>() != LineChecksum(parsed)) {
+        fail("fnv1a64",
+             "does not match the line: it was changed since it was written (restore "
+             "the log, or cut the line and those after it to take them back)");
+      }
+      checksummed_log_ = true;
+    } else if (checksummed_log_) {
+      fail("fnv1a64", "missing, where the lines before have one (a line changed or added since)");
     }
     LabelEvent event;
     const auto integer = [&](const char* field) -> std::int64_t {
@@ -352,6 +377,7 @@ void LabelQueue::Append(const LabelEvent& event) {
                {"client", event.client},
                {"time", event.time}};
   if (event.label == "undo") line["undoes"] = event.undoes;
+  line["fnv1a64"] = LineChecksum(line);
   const std::string text = line.dump() + "\n";
   struct stat before {};
   if (::fstat(log_fd_, &before) != 0) {

@@ -15,10 +15,13 @@
 //                  from the log). Anything else is an InputError naming the file, line and column.
 //   DIR/labels.log the record, append-only, one JSON object a line, each fsync'ed before Label()
 //                  or Undo() returns:
-//                    {"seq":7,"segment":17,"label":"unsafe","client":"tab-3f2a","time":"..."}
+//                    {"seq":7,"segment":17,"label":"unsafe","client":"tab-3f2a","time":"...",
+//                     "fnv1a64":"..."}
 //                    {"seq":8,"segment":17,"label":"undo","undoes":7,"client":"tab-3f2a",...}
 //                  seq counts from 1 in the order the queue accepted the events; time is UTC
-//                  (ISO 8601, milliseconds), for people only.
+//                  (ISO 8601, milliseconds), for people only; fnv1a64 is the FNV-1a of the
+//                  line's JSON without it (keys sorted): a line changed since is refused, naming
+//                  the line (logs of before, with no checksum on any line, are still read).
 //   DIR/labels.csv the labels so far in the label-file format ReadSegmentLabelsCsv and the replay
 //                  evaluator read: segment_id,trajectory,begin,end,label with label safe or
 //                  unsafe, one row per labelled segment (skipped and unlabelled ones have none).
@@ -162,6 +165,7 @@ class LabelQueue {
   std::unordered_map<std::int64_t, std::size_t> event_index_;  // seq -> position in events_
   std::vector<bool> undone_;                                   // per event: taken back
   std::int64_t next_sequence_ = 1;
+  bool checksummed_log_ = false;  // a line with a checksum was read: the later ones need one too
   mutable std::mutex mutex_;
 };
 

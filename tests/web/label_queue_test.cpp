@@ -120,8 +120,9 @@ TEST_F(LabelQueueTest, LabelFilesAreReadByTheLabelReaderTheReplayEvaluatorAndFit
   EXPECT_EQ(cost_learning::ReadFeedbackCsv(dir_ + "/feedback.csv").segments(), 4);
 }
 
-// The files of a queue prove their integrity: a query file changed since the run wrote it (a
-// state's digit) is refused before the queue opens; labels.csv and feedback.csv changed since
+// The files of a queue prove their integrity: a log line changed since it was written (another
+// segment) is refused naming the line; a query file changed since the run wrote it (a state's
+// digit) is refused before the queue opens; labels.csv and feedback.csv changed since
 // the queue wrote them are refused by their readers. A query file whose label column a person
 // filled in is still a label file (its states are checked against the queries).
 TEST_F(LabelQueueTest, FilesChangedSinceTheyWereWrittenAreRefused) {
@@ -135,6 +136,17 @@ TEST_F(LabelQueueTest, FilesChangedSinceTheyWereWrittenAreRefused) {
     text[at] = text[at] == '9' ? '8' : static_cast<char>(text[at] + 1);
     std::ofstream(dir_ + "/" + name, std::ios::binary | std::ios::trunc) << text;
   };
+  // A label's line in the log with its segment changed (11 -> 12, a segment the queue holds).
+  const std::string log = Read("labels.log");
+  std::string changed = log;
+  const std::size_t second = changed.find("\"segment\":11");
+  ASSERT_NE(second, std::string::npos) << log;
+  changed[second + 11] = '2';
+  std::ofstream(dir_ + "/labels.log", std::ios::binary | std::ios::trunc) << changed;
+  EXPECT_NE(ErrorOf([&] { LabelQueue queue(dir_); }).find(dir_ + "/labels.log:2: fnv1a64"),
+            std::string::npos);
+  std::ofstream(dir_ + "/labels.log", std::ios::binary | std::ios::trunc) << log;
+
   const std::vector<cost_learning::SegmentQuery> queries = AllQueries();
   flip_digit("labels.csv");
   EXPECT_NE(ErrorOf([&] {
