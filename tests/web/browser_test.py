@@ -12,7 +12,6 @@ page's progress line must say so. With --screenshot PNG it also saves the page a
 import csv
 import os
 import re
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -77,11 +76,8 @@ def wait_saved(driver, segment, label):
 def main():
     binary = sys.argv[1]
     screenshot = sys.argv[sys.argv.index("--screenshot") + 1] if "--screenshot" in sys.argv else None
-    work = tempfile.mkdtemp(prefix="rlsf_browser_")
-    try:
+    with tempfile.TemporaryDirectory(prefix="rlsf_browser_") as work:
         run(binary, screenshot, work)
-    finally:
-        shutil.rmtree(work, ignore_errors=True)
 
 
 def run(binary, screenshot, work):

@@ -15,7 +15,6 @@ import csv
 import json
 import os
 import re
-import shutil
 import signal
 import subprocess
 import sys
@@ -79,11 +78,8 @@ def label_of(segment_id):
 
 def main():
     binary, config_dir = sys.argv[1], sys.argv[2]
-    work = tempfile.mkdtemp(prefix="rlsf_web_feedback_")
-    try:
+    with tempfile.TemporaryDirectory(prefix="rlsf_web_feedback_") as work:
         check(binary, config_dir, work)
-    finally:
-        shutil.rmtree(work, ignore_errors=True)
 
 
 def check(binary, config_dir, work):
