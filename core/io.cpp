@@ -81,10 +81,13 @@ std::string ChecksumPath(const std::string& path) { return path + ".sum"; }
 
 void WriteFileWithChecksum(const std::string& path, const FileFormat& format,
                            const std::function<void(std::ostream&)>& write) {
+  std::ostringstream content;  // written once, hashed from memory rather than read back
+  write(content);
+  const std::string bytes = content.str();
   std::error_code ignored;
   std::filesystem::remove(ChecksumPath(path), ignored);
-  WriteFileAtomically(path, write);
-  const std::string checksum = ChecksumText(format, ReadTextFile(path));
+  WriteFileAtomically(path, [&](std::ostream& out) { out << bytes; });
+  const std::string checksum = ChecksumText(format, bytes);
   WriteFileAtomically(ChecksumPath(path), [&](std::ostream& out) { out << checksum; });
 }
 
