@@ -57,13 +57,14 @@ sanitize: deps test-deps
 
 # The tests that run threads (the thread pool, the vector env, the MLP's and the feedback buffer's
 # thread splits, the selectors, Adam, and the loops on 2 and 3 threads: bit-exact resume, results
-# independent of the thread count) under ThreadSanitizer, in their own folder.
+# independent of the thread count; the label server's threads and the web evaluator's wait beside
+# it) under ThreadSanitizer, in their own folder.
 TSAN_DIR ?= build-tsan
 TSAN_FLAGS := -fsanitize=thread -fno-omit-frame-pointer -g -Wno-uninitialized
 TSAN_TESTS := core_thread_pool_test envs_vector_env_test core_mlp_test cost_learning_feedback_test \
   cost_learning_selectors_test cost_learning_evaluators_test policy_rollout_buffer_test \
   policy_normalizer_test solvers_adam_test algorithms_env_slots_test algorithms_resume_test \
-  algorithms_rlsf_test
+  algorithms_rlsf_test web_label_server_test web_feedback_wait_test
 tsan: deps
 	cmake -S . -B $(TSAN_DIR) -DCMAKE_BUILD_TYPE=Release -DRLSF_WITH_PYTHON=OFF \
 	  -DRLSF_BUILD_BENCHMARKS=OFF -DRLSF_WITH_MPI=OFF \
