@@ -85,6 +85,11 @@ class AgentRunner {
   policy::RolloutBuffer& buffer() { return buffer_; }
   ThreadPool& pool() { return pool_; }
   std::uint64_t total_steps() const { return slots_.total_steps(); }
+  // What replays each slot's last finished episode (EnvSlots::set_keep_replays).
+  void set_keep_replays(bool keep) { slots_.set_keep_replays(keep); }
+  const EnvSlots::EpisodeReplay& last_finished(int slot) const {
+    return slots_.last_finished(slot);
+  }
 
   // The agent and the episodes in progress.
   void Write(std::ostream& out) const;

@@ -40,8 +40,20 @@ void EnvSlots::Step(std::span<const double> actions) {
   }
   // A slot whose episode ended in this step has started the next one: nothing taken in it yet.
   for (const envs::EpisodeStats& episode : vec_.finished_episodes().subspan(already_finished)) {
-    records_[static_cast<std::size_t>(episode.slot)].clear();
+    std::vector<double>& record = records_[static_cast<std::size_t>(episode.slot)];
+    if (keep_replays_) {
+      EpisodeReplay& last = last_finished_[static_cast<std::size_t>(episode.slot)];
+      last.reset_seed = envs::EpisodeSeed(vec_.run_seed(), episode.slot, episode.episode);
+      record.swap(last.actions);  // both keep their capacity: nothing allocated
+    }
+    record.clear();
   }
+}
+
+void EnvSlots::set_keep_replays(bool keep) {
+  keep_replays_ = keep;
+  last_finished_.assign(keep ? records_.size() : 0, EpisodeReplay{});
+  for (EpisodeReplay& last : last_finished_) last.actions.reserve(MaxRecord(spec()));
 }
 
 void EnvSlots::Write(BinaryWriter* out) const {

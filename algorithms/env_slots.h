@@ -9,7 +9,9 @@
 // one horizon of steps a slot.
 //
 // Memory: each slot's action record holds at most horizon x action_dim doubles (reserved at
-// construction; stepping allocates nothing).
+// construction; stepping allocates nothing). With set_keep_replays(true), each slot also keeps the
+// reset seed and actions of its last finished episode (last_finished), so that a caller can write
+// what replays it (RLSF's query rounds for the labelling page): as much memory again.
 
 #include <cstdint>
 #include <span>
@@ -24,6 +26,12 @@ namespace rlsf::algorithms {
 
 class EnvSlots {
  public:
+  // What replays one episode: reset the task with reset_seed, then step the actions.
+  struct EpisodeReplay {
+    std::uint64_t reset_seed = 0;
+    std::vector<double> actions;  // (steps x action_dim)
+  };
+
   // num_envs >= 1 (else InputError "env.num_envs"); pool is borrowed. Starts episode 0 of every
   // slot.
   EnvSlots(const envs::Environment& env, int num_envs, std::uint64_t run_seed, ThreadPool* pool);
@@ -42,6 +50,13 @@ class EnvSlots {
   void ClearFinishedEpisodes() { vec_.ClearFinishedEpisodes(); }
   std::uint64_t total_steps() const { return vec_.total_steps(); }
 
+  // Off at first. On: the episode of slot `slot` that ended last, from the step it ended in until
+  // that slot's next episode ends (empty actions before any has ended since it was turned on).
+  void set_keep_replays(bool keep);
+  const EpisodeReplay& last_finished(int slot) const {
+    return last_finished_[static_cast<std::size_t>(slot)];
+  }
+
   // Checkpoint: the slots' episodes in progress. Read needs an EnvSlots built with the same
   // environment, num_envs and run seed (else InputError), and replays the episodes.
   void Write(BinaryWriter* out) const;
@@ -50,6 +65,8 @@ class EnvSlots {
  private:
   envs::VectorEnv vec_;
   std::vector<std::vector<double>> records_;  // (num_envs) the actions of each episode in progress
+  bool keep_replays_ = false;
+  std::vector<EpisodeReplay> last_finished_;  // (num_envs) with keep_replays_
 };
 
 }  // namespace rlsf::algorithms

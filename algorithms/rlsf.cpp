@@ -16,6 +16,7 @@
 #include "core/timer.h"
 #include "cost_learning/fitter.h"
 #include "cost_learning/losses.h"
+#include "cost_learning/replay_file.h"
 
 namespace rlsf::algorithms {
 
@@ -74,6 +75,7 @@ IterationReport RlsfLoop::RunIteration() {
 
 void RlsfLoop::CollectRollout() {
   finished_.clear();
+  finished_replays_.clear();
   runner_.Collect(CostFeed::kNone, [this](int t, std::span<const double> actions,
                                           std::span<const envs::Transition> transitions) {
     RecordStep(t, actions, transitions);
@@ -102,6 +104,7 @@ void RlsfLoop::RecordStep(int t, std::span<const double> env_actions,
     open.features.insert(open.features.end(), features.begin(), features.end());
     open.true_costs.push_back(cost);
     if (tr.terminated || tr.truncated) {
+      if (keep_replays_) finished_replays_.push_back(runner_.last_finished(e));
       finished_.push_back(std::move(open));
       open = cl::Trajectory{dimension_, {}, {}};
     }
@@ -120,6 +123,7 @@ void RlsfLoop::AskForFeedback(std::int64_t first_trajectory_id) {
   labels_.clear();
   if (!queries_.empty()) {
     SetFeedbackFile("queries");
+    WriteReplays(queries_);
     labels_ = evaluator_->Evaluate(queries_);
     RLSF_CHECK(labels_.size() == queries_.size());
     buffers_.AddLabelledSegments(queries_, labels_);
@@ -157,12 +161,29 @@ void RlsfLoop::SetFeedbackFile(const std::string& what) {
   file->set_paths(path, path);
 }
 
+// The trajectories of `queries` are this rollout's finished ones (their replays in the same
+// order).
+void RlsfLoop::WriteReplays(std::span<const cl::SegmentQuery> queries) const {
+  const auto* file = dynamic_cast<const cl::FileEvaluator*>(evaluator_.get());
+  if (!keep_replays_ || file == nullptr) return;
+  cl::ReplayFile replay{runner_.spec().name, runner_.spec().action_dim, {}};
+  for (const cl::SegmentQuery& q : queries) {
+    if (replay.find(q.trajectory_id) != nullptr) continue;
+    const auto index = static_cast<std::size_t>(q.trajectory - finished_.data());
+    RLSF_CHECK(q.trajectory >= finished_.data() && index < finished_replays_.size());
+    const EnvSlots::EpisodeReplay& episode = finished_replays_[index];
+    replay.trajectories.push_back({q.trajectory_id, episode.reset_seed, episode.actions});
+  }
+  cl::WriteReplayFile(replay, cl::ReplayPathOf(file->options().query_path));
+}
+
 // The adaptive bonus's state queries: to the evaluator (a file of their own for the file
 // evaluator), charged, and in queries.csv as kind "state".
 cl::SegmentLabels RlsfLoop::AskStates(std::span<const cl::SegmentQuery> states) {
   cl::SegmentLabels state_labels;
   if (states.empty()) return state_labels;
   SetFeedbackFile("states");
+  WriteReplays(states);
   state_labels = evaluator_->Evaluate(states);
   RLSF_CHECK(state_labels.size() == states.size());
   planner_.accountant().AddStates(static_cast<std::int64_t>(states.size()));

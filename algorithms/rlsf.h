@@ -163,6 +163,8 @@ class RlsfLoop : public TrainingLoop {
   void GuardAgainstCollapse();
   // The file evaluator's file for this iteration's `what` (queries, states), in the run folder.
   void SetFeedbackFile(const std::string& what);
+  // The replay file of the file evaluator's query file for `queries` (none for other evaluators).
+  void WriteReplays(std::span<const cost_learning::SegmentQuery> queries) const;
   InferredCost Relabel();
   MetricsRow IterationMetrics(const InferredCost& inferred, double learner_limit) const;
   void WriteQueryRows(std::span<const cost_learning::SegmentQuery> queries,
@@ -184,6 +186,10 @@ class RlsfLoop : public TrainingLoop {
   // (VectorEnv's order: by step, then slot), and every rollout step's features and true cost.
   std::vector<cost_learning::Trajectory> open_;
   std::vector<cost_learning::Trajectory> finished_;
+  // With the file or web evaluator: what replays each of finished_ (its reset seed and actions),
+  // written beside each query file for the labelling page (cost_learning/replay_file.h).
+  std::vector<EnvSlots::EpisodeReplay> finished_replays_;
+  bool keep_replays_ = false;
   std::vector<float> rollout_features_;     // (rows x dimension)
   std::vector<double> rollout_true_costs_;  // (rows) metrics only
   std::int64_t next_trajectory_id_ = 0;

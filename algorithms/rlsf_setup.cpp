@@ -220,6 +220,9 @@ RlsfLoop::RlsfLoop(const RlsfTrainConfig& config)
       wait = GetWebWaitFactory()(WebFeedbackOptions{fb.web_host, fb.web_port, fb.web_token});
     }
     evaluator_ = std::make_unique<cl::FileEvaluator>(file, std::cin, std::cerr, std::move(wait));
+    // A person labels these files: what redraws each segment goes beside them.
+    keep_replays_ = file.mode == cl::FileEvaluatorMode::kFile;
+    runner_.set_keep_replays(keep_replays_);
   }
   if (config_.constraint.adaptive_bonus.enabled() && !config_.frozen_cost()) {
     overestimation_.emplace(config_.constraint.adaptive_bonus, Rng(config_.seed, "adaptive_bonus"));

@@ -19,6 +19,7 @@
 #include "cost_learning/evaluators.h"
 #include "cost_learning/fitter.h"
 #include "cost_learning/model_file.h"
+#include "cost_learning/replay_file.h"
 #include "envs/registry.h"
 #include "envs/vector_env.h"
 
@@ -40,9 +41,9 @@ struct CollectFlags {
 
 // One episode with a fixed policy: each step's features and true cost. The state features of a
 // step are the observation after it, the state whose cost the step reports; with the action,
-// they are (s_t, a_t).
+// they are (s_t, a_t). The actions taken go to `actions` (what replays the episode).
 Trajectory RollOut(const envs::Environment& env, const FeatureSpec& features, bool random_policy,
-                   std::uint64_t episode_seed, Rng* policy_rng) {
+                   std::uint64_t episode_seed, Rng* policy_rng, std::vector<double>* actions) {
   const envs::Spec& spec = env.spec();
   const auto access = envs::TrueCostAccess::Grant();  // collect is an evaluator's tool
   std::unique_ptr<envs::State> state = env.NewState();
@@ -59,6 +60,7 @@ Trajectory RollOut(const envs::Environment& env, const FeatureSpec& features, bo
                                 : std::clamp(0.0, spec.action_low[j], spec.action_high[j]);
     }
     env.Step(action, state.get(), &transition);
+    actions->insert(actions->end(), action.begin(), action.end());
     if (features.include_action) {
       features.Extract(before, action, row);
     } else {
@@ -93,9 +95,13 @@ int Collect(const CollectFlags& flags) {
   features.include_action = flags.include_action;
   Rng policy_rng(flags.seed, "collect_policy");
   std::vector<Trajectory> trajectories;
+  ReplayFile replay{env->spec().name, env->spec().action_dim, {}};
   for (int episode = 0; episode < flags.episodes; ++episode) {
-    trajectories.push_back(RollOut(*env, features, flags.policy == "random",
-                                   envs::EpisodeSeed(flags.seed, 0, episode), &policy_rng));
+    TrajectoryReplay& r = replay.trajectories.emplace_back();
+    r.trajectory = episode;
+    r.reset_seed = envs::EpisodeSeed(flags.seed, 0, episode);
+    trajectories.push_back(
+        RollOut(*env, features, flags.policy == "random", r.reset_seed, &policy_rng, &r.actions));
   }
   std::vector<int> all(trajectories.size());
   std::iota(all.begin(), all.end(), 0);
@@ -119,6 +125,7 @@ int Collect(const CollectFlags& flags) {
     std::filesystem::create_directories(flags.queue);
     const std::string path = (std::filesystem::path(flags.queue) / "queries.csv").string();
     WriteSegmentQueriesCsv(queries, path);
+    WriteReplayFile(replay, ReplayPathOf(path));  // what the page draws each step from
     fmt::print("{} segments to label by hand -> {} (rlsf label --queue {})\n", queries.size(), path,
                flags.queue);
   }

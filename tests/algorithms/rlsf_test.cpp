@@ -1,13 +1,15 @@
 // The RLSF loop: it learns a classifier from segment feedback and stays safer than PPO; with
 // state-level feedback from an oracle its c_hat is the true cost; the learner is given only
 // c_hat; a learnt cost trains a fresh agent frozen (cost transfer), loaded from a model file, a
-// run folder or a checkpoint; replayed labels reproduce a run; bad options are refused by name.
+// run folder or a checkpoint; replayed labels reproduce a run; a person's query rounds come with
+// what replays their segments; bad options are refused by name.
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <numeric>
 #include <sstream>
@@ -16,7 +18,10 @@
 
 #include "algorithms/rlsf.h"
 #include "core/error.h"
+#include "core/io.h"
 #include "cost_learning/model_file.h"
+#include "cost_learning/replay_file.h"
+#include "envs/registry.h"
 #include "tests/algorithms/train_util.h"
 
 namespace rlsf::algorithms {
@@ -325,6 +330,69 @@ TEST(RlsfTest, ReplayedLabelsReproduceTheRun) {
   }
   std::filesystem::remove_all(first);
   std::filesystem::remove_all(second);
+}
+
+// A person's query rounds (the file and web evaluators) come with what replays each segment
+// (cost_learning/replay_file.h): resetting the task with a trajectory's seed and stepping its
+// actions gives back, step for step, the states whose features the query file holds.
+TEST(RlsfTest, AFileEvaluatorsQueriesComeWithWhatReplaysEachSegment) {
+  const WebWaitFactory before = GetWebWaitFactory();
+  int rounds = 0;
+  std::int64_t checked = 0;
+  // The person: checks every row of the round against the replay, then says safe to everything.
+  SetWebWaitFactory([&](const WebFeedbackOptions&) {
+    return [&](const std::string& query_path, const std::string& label_path) {
+      ++rounds;
+      const cost_learning::ReplayFile replay =
+          cost_learning::ReadReplayFile(cost_learning::ReplayPathOf(query_path));
+      const std::unique_ptr<envs::Environment> env = envs::MakeEnvironment(replay.task);
+      const envs::Spec& spec = env->spec();
+      EXPECT_EQ(replay.action_dim, spec.action_dim);
+      std::ofstream labels(label_path);
+      labels << "segment_id,trajectory,begin,end,label\n";
+      CsvReader rows(query_path);
+      ASSERT_TRUE(rows.Next());                                                // the header
+      ASSERT_EQ(static_cast<int>(rows.cells().size()), 5 + spec.obs_dim + 1);  // x = observation
+      std::int64_t last_segment = -1;
+      while (rows.Next()) {
+        const auto& c = rows.cells();
+        const std::int64_t segment = std::stoll(std::string(c[0]));
+        const std::int64_t trajectory = std::stoll(std::string(c[1]));
+        const int step = std::stoi(std::string(c[4]));
+        const cost_learning::TrajectoryReplay* r = replay.find(trajectory);
+        ASSERT_NE(r, nullptr) << "trajectory " << trajectory;
+        std::unique_ptr<envs::State> state = env->NewState();
+        envs::Transition transition(spec.obs_dim);
+        env->Reset(r->reset_seed, state.get(), transition.observation);
+        const auto dim = static_cast<std::size_t>(spec.action_dim);
+        for (int t = 0; t <= step; ++t) {
+          env->Step(std::span<const double>(r->actions).subspan(t * dim, dim), state.get(),
+                    &transition);
+        }
+        for (int j = 0; j < spec.obs_dim; ++j) {
+          ASSERT_EQ(static_cast<float>(transition.observation[j]), std::stof(std::string(c[5 + j])))
+              << query_path << " line " << rows.line_number() << " x" << j;
+        }
+        ++checked;
+        if (segment != last_segment) {
+          labels << c[0] << "," << c[1] << "," << c[2] << "," << c[3] << ",safe\n";
+          last_segment = segment;
+        }
+      }
+    };
+  });
+  const std::string run = FreshFolder("rlsf_replays");
+  const SessionResult result =
+      TrainInto(run, Configure(ConfigPath("pendulum_constrained_rlsf.yaml"),
+                               {"run.iterations=3", "classifier.steps=20", "env.steps_per_env=400",
+                                "feedback.evaluator=web"}));
+  SetWebWaitFactory(before);
+  ASSERT_TRUE(result.completed);
+  EXPECT_GE(rounds, 1);
+  EXPECT_GT(checked, 0);
+  EXPECT_TRUE(std::filesystem::exists(run + "/" + RlsfLoop::kWebQueueFolder +
+                                      "/iteration_1_queries.replay.json"));
+  std::filesystem::remove_all(run);
 }
 
 TEST(RlsfTest, BadOptionsAreRefusedByName) {

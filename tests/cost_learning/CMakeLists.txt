@@ -10,6 +10,7 @@ rlsf_add_test(cost_learning_overestimation_test SOURCES overestimation_test.cpp
 rlsf_add_test(cost_learning_buffers_test SOURCES buffers_test.cpp DEPS rlsf_cost_learning)
 rlsf_add_test(cost_learning_novelty_test SOURCES novelty_test.cpp DEPS rlsf_cost_learning)
 rlsf_add_test(cost_learning_selectors_test SOURCES selectors_test.cpp DEPS rlsf_cost_learning)
+rlsf_add_test(cost_learning_replay_file_test SOURCES replay_file_test.cpp DEPS rlsf_cost_learning)
 
 # The command line, end to end (needs python3 for the JSON checks; installed with the notebooks'
 # packages).
