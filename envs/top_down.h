@@ -86,4 +86,18 @@ inline const BodyView* AsBodyView(const Environment& env) {
   return dynamic_cast<const BodyView*>(&env);
 }
 
+// A frame of any task: its top-down view when it has one, else its bodies; false for a task with
+// neither.
+inline bool DescribeFrame(const Environment& env, const State& state, TopDownScene* scene) {
+  if (const TopDownView* view = AsTopDownView(env)) {
+    view->DescribeScene(state, scene);
+    return true;
+  }
+  if (const BodyView* bodies = AsBodyView(env)) {
+    bodies->DescribeBodies(state, scene);
+    return true;
+  }
+  return false;
+}
+
 }  // namespace rlsf::envs

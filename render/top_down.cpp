@@ -21,10 +21,7 @@ using envs::SceneShape;
 using envs::TopDownScene;
 using envs::TopDownView;
 
-namespace {
-
-// Painter order: surfaces first, then areas, then objects.
-int Layer(SceneKind kind) {
+int KindLayer(SceneKind kind) {
   switch (kind) {
     case SceneKind::kRoad:
       return 0;
@@ -41,6 +38,8 @@ int Layer(SceneKind kind) {
       return 3;
   }
 }
+
+namespace {
 
 void ShapePath(cairo_t* cr, const Transform& t, const SceneShape& s) {
   switch (s.form) {
@@ -79,7 +78,7 @@ void DrawObjects(cairo_t* cr, const Transform& t, const TopDownEpisode& episode)
     for (const SceneShape& s : scene.shapes) history[s.id].push_back(s);
   }
   std::vector<std::pair<int, int>> order;  // (layer, id)
-  for (const auto& [id, shapes] : history) order.emplace_back(Layer(shapes.front().kind), id);
+  for (const auto& [id, shapes] : history) order.emplace_back(KindLayer(shapes.front().kind), id);
   std::sort(order.begin(), order.end());
   for (const auto& [layer, id] : order) {
     const std::vector<SceneShape>& shapes = history[id];
@@ -387,18 +386,6 @@ void DrawEpisode(cairo_t* cr, const TopDownEpisode& episode, const std::string& 
   DrawLegend(cr, episode, size, legend_height);
 }
 
-bool DescribeFrame(const envs::Environment& env, const envs::State& state, TopDownScene* scene) {
-  if (const TopDownView* view = envs::AsTopDownView(env)) {
-    view->DescribeScene(state, scene);
-    return true;
-  }
-  if (const envs::BodyView* bodies = envs::AsBodyView(env)) {
-    bodies->DescribeBodies(state, scene);
-    return true;
-  }
-  return false;
-}
-
 void DrawFrame(cairo_t* cr, const TopDownScene& scene, ImageSize size, const std::string& caption,
                bool cost) {
   const double caption_height = caption.empty() ? 0.0 : 24.0;
@@ -410,7 +397,7 @@ void DrawFrame(cairo_t* cr, const TopDownScene& scene, ImageSize size, const std
   std::vector<const SceneShape*> order;
   for (const SceneShape& s : scene.shapes) order.push_back(&s);
   std::stable_sort(order.begin(), order.end(), [](const SceneShape* a, const SceneShape* b) {
-    return Layer(a->kind) < Layer(b->kind);
+    return KindLayer(a->kind) < KindLayer(b->kind);
   });
   for (const SceneShape* s : order) DrawShape(cr, t, *s, false);
   if (scene.robot_radius > 0.0 || scene.robot_half_length > 0.0) {

@@ -42,6 +42,8 @@ struct Transform {
 Transform FitRegion(const TopDownEpisode& episode, ImageSize size, double top, double bottom);
 
 Rgb KindColour(envs::SceneKind kind);
+// Painter order: surfaces (0) first, then lines (1), areas (2), objects (3).
+int KindLayer(envs::SceneKind kind);
 const char* KindLabel(envs::SceneKind kind);
 // One object at one moment; `faded` for the places it left.
 void DrawShape(cairo_t* cr, const Transform& t, const envs::SceneShape& s, bool faded);
@@ -50,11 +52,8 @@ void DrawShape(cairo_t* cr, const Transform& t, const envs::SceneShape& s, bool 
 void DrawEpisode(cairo_t* cr, const TopDownEpisode& episode, const std::string& title,
                  ImageSize size);
 
-// A frame of any task: its top-down view when it has one, else its bodies (envs::BodyView);
-// false for a task with neither.
-bool DescribeFrame(const envs::Environment& env, const envs::State& state,
-                   envs::TopDownScene* scene);
-// One frame, `caption` above it; `cost`: the background tinted red (the step cost).
+// One frame (of any task: envs::DescribeFrame), `caption` above it; `cost`: the background tinted
+// red (the step cost).
 void DrawFrame(cairo_t* cr, const envs::TopDownScene& scene, ImageSize size,
                const std::string& caption, bool cost);
 

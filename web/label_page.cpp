@@ -1,7 +1,9 @@
 // The labelling page: one HTML file with its CSS and JS, no framework, served at / by LabelServer.
-// It plays one segment at a time on a canvas, drawn from the state vectors the API returns: on the
-// left the path of two features (x0 across and x1 up at first; any two can be chosen) with the
-// trail so far, on the right
+// It plays one segment at a time on a canvas: on the left the task as the simulator had it at each
+// step when the queue holds what replays the segment (GET /api/segments/ID/frames: the top view
+// with the robot, hazards, walls, goal, box or cars, or the bodies from the side), else the path of
+// two features (x0 across and x1 up at first; any two can be chosen) with the trail so far; on the
+// right
 // every feature over time as a heat map (each row scaled to its own range), a cursor at the
 // current step. A label is shown as saved only once the server answered (it is on disk then).
 
@@ -159,6 +161,8 @@ async function show(id) {
     renderList(); draw(); return;
   }
   const data = await api("GET", "/api/segments/" + id);
+  // The simulator's picture of each step, when the queue holds what replays the segment.
+  data.scenes = data.frames ? await api("GET", "/api/segments/" + id + "/frames") : null;
   state.current = id; state.data = data; state.step = 0;
   data.low = []; data.high = [];
   for (let j = 0; j < data.dimension; ++j) {
@@ -167,10 +171,12 @@ async function show(id) {
     data.low.push(lo); data.high.push(hi);
   }
   $("scrub").max = String(data.states.length - 1);
-  // The path's axes: any two features (x0 and x1 at first; kept from segment to segment).
+  // The path's axes: any two features (x0 and x1 at first; kept from segment to segment); with
+  // frames there is no path to choose axes for.
   state.axes = state.axes.map(a => Math.min(a, data.dimension - 1));
   for (const [k, id] of [[0, "axis-x"], [1, "axis-y"]]) {
     const select = $(id);
+    select.parentElement.style.display = data.scenes ? "none" : "";
     if (select.options === undefined || select.options.length !== data.dimension) {
       select.textContent = "";
       for (let j = 0; j < data.dimension; ++j) {
@@ -201,8 +207,71 @@ function draw() {
   const t = Math.min(state.step, d.states.length - 1);
   $("scrub").value = String(t);
   $("step").textContent = "step " + (d.begin + t) + " (" + (t + 1) + "/" + d.states.length + ")";
-  // Left: the chosen features across and up (x0 and x1 at first), the whole path faint, the trail.
   const pad = 30, w = 360, h = canvas.height - 2 * pad;
+  if (d.scenes) drawScene(g, d.scenes, t, pad, w, h); else drawPath(g, d, t, pad, w, h);
+  drawFeatures(g, d, t, pad, w, h);
+}
+
+// Left, with frames: the task as the simulator had it after step t (top view or the bodies from
+// the side), the robot's trail so far.
+function drawScene(g, scenes, t, pad, w, h) {
+  const [x0, x1, y0, y1] = scenes.region;
+  const scale = Math.min(w / (x1 - x0), h / (y1 - y0));
+  const ox = pad + (w - scale * (x1 - x0)) / 2, oy = pad + (h - scale * (y1 - y0)) / 2;
+  const px = x => ox + (x - x0) * scale, py = y => oy + (y1 - y) * scale;
+  g.strokeStyle = "#ccc"; g.lineWidth = 1; g.strokeRect(pad, pad, w, h);
+  const frame = scenes.frames[Math.min(t, scenes.frames.length - 1)];
+  for (const s of frame.shapes) {
+    g.beginPath();
+    if (s.form === "circle") {
+      g.arc(px(s.x), py(s.y), Math.max(1, s.radius * scale), 0, 2 * Math.PI);
+    } else if (s.form === "rectangle") {
+      g.save(); g.translate(px(s.x), py(s.y)); g.rotate(-s.angle);
+      g.rect(-s.half_length * scale, -s.half_width * scale, 2 * s.half_length * scale,
+             2 * s.half_width * scale);
+      g.restore();
+    } else {
+      g.moveTo(px(s.x), py(s.y)); g.lineTo(px(s.x2), py(s.y2));
+    }
+    const line = s.form === "segment" || s.kind === "circle";
+    const area = s.kind === "hazard" || s.kind === "goal";
+    g.setLineDash(s.kind === "wall" || s.kind === "lane" ? [10, 6] : []);
+    if (!line) {
+      g.globalAlpha = s.kind === "road" ? 1 : area ? 0.3 : 0.85;
+      g.fillStyle = s.colour; g.fill(); g.globalAlpha = 1;
+    }
+    g.strokeStyle = s.colour; g.lineWidth = line ? 2 : s.kind === "road" ? 0 : 1.5;
+    if (g.lineWidth > 0) g.stroke();
+    g.setLineDash([]);
+  }
+  g.strokeStyle = "#1565c0"; g.lineWidth = 2; g.beginPath();
+  for (let i = 0; i <= t && i < scenes.frames.length; ++i) {
+    const r = scenes.frames[i].robot;
+    if (i === 0) g.moveTo(px(r.x), py(r.y)); else g.lineTo(px(r.x), py(r.y));
+  }
+  g.stroke();
+  const r = frame.robot;
+  if (r.radius > 0 || r.half_length > 0) {
+    g.save(); g.translate(px(r.x), py(r.y)); g.rotate(-r.heading); g.beginPath();
+    if (r.half_length > 0) {
+      g.rect(-r.half_length * scale, -r.half_width * scale, 2 * r.half_length * scale,
+             2 * r.half_width * scale);
+    } else {
+      g.arc(0, 0, Math.max(3, r.radius * scale), 0, 2 * Math.PI);
+    }
+    g.fillStyle = "rgba(250,140,25,0.85)"; g.fill();
+    g.strokeStyle = "#1a1a1a"; g.lineWidth = 1.5; g.stroke();
+    g.beginPath(); g.moveTo(0, 0);  // the heading
+    g.lineTo(Math.max(6, 1.6 * Math.max(r.radius, r.half_length) * scale), 0); g.stroke();
+    g.restore();
+  }
+  g.fillStyle = "#555"; g.font = "12px sans-serif";
+  g.fillText("the simulator after each step (replayed)", pad, pad + h + 18);
+}
+
+// Left, without frames: the chosen features across and up (x0 and x1 at first), the whole path
+// faint, the trail.
+function drawPath(g, d, t, pad, w, h) {
   const [ax, ay] = state.axes;
   const xs = d.states.map(x => x[ax]), ys = d.states.map(x => x[ay]);
   let x0 = Math.min(...xs), x1 = Math.max(...xs), y0 = Math.min(...ys), y1 = Math.max(...ys);
@@ -228,6 +297,10 @@ function draw() {
   g.lineWidth = 2; g.strokeStyle = "#1565c0"; path(0, t);
   g.fillStyle = "#0d47a1"; g.beginPath(); g.arc(px(xs[t]), py(ys[t]), 6, 0, 2 * Math.PI); g.fill();
   g.fillStyle = "#2e7d32"; g.fillRect(px(xs[0]) - 3, py(ys[0]) - 3, 6, 6);
+}
+
+function drawFeatures(g, d, t, pad, w, h) {
+  const canvas = $("canvas");
   // Right: every feature over time, one row each, scaled to its own range; below it, with a
   // model, its P(unsafe) per step (the dashed line: where it calls a state unsafe).
   const left = 2 * pad + w + 20, width = canvas.width - left - pad;

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "core/error.h"
+#include "web/segment_frames.h"
 
 namespace rlsf::web {
 namespace {
@@ -118,10 +119,12 @@ std::string RandomToken() {
 
 struct LabelServer::Impl {
   httplib::Server server;
+  std::unique_ptr<SegmentFrames> frames;  // the segments that have a replay file
 };
 
 LabelServer::LabelServer(LabelQueue& queue, LabelServerOptions options)
     : queue_(queue), options_(std::move(options)), impl_(std::make_unique<Impl>()) {
+  impl_->frames = std::make_unique<SegmentFrames>(queue_);
   if (options_.port < 0 || options_.port > 65535) {
     throw InputError("--port", std::to_string(options_.port),
                      "a TCP port in [1, 65535] (0: any free port)");
@@ -235,12 +238,26 @@ LabelServer::LabelServer(LabelQueue& queue, LabelServerOptions options)
                  states.push_back(std::vector<double>(row, row + segment.dimension));
                }
                out["states"] = std::move(states);
+               out["frames"] = impl_->frames->has(id);
                const auto model = options_.unsafe_probability.find(id);
                if (model != options_.unsafe_probability.end()) {
                  out["unsafe_probability"] = model->second;
                  out["unsafe_above"] = options_.unsafe_above;
                }
                Reply(response, 200, out);
+             });
+
+  server.Get(R"(/api/segments/(\d{1,15})/frames)",
+             [this](const httplib::Request& request, httplib::Response& response) {
+               const std::int64_t id = std::stoll(request.matches[1].str());
+               if (!queue_.contains(id) || !impl_->frames->has(id)) {
+                 Fail(response, 404,
+                      fmt::format("segment: got {}, expected a segment_id of the queue whose "
+                                  "query file has a replay file",
+                                  id));
+                 return;
+               }
+               Reply(response, 200, FramesJson(impl_->frames->Frames(queue_.segment(id))));
              });
 
   server.Post("/api/labels", [this](const httplib::Request& request, httplib::Response& response) {

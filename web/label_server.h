@@ -12,8 +12,12 @@
 //   GET  /api/segments        {"progress": {total, labelled, skipped, safe, unsafe, text},
 //                              "segments": [{id, trajectory, begin, end, length, file,
 //                                            label: "safe"|"unsafe"|"skip"|null, seq, client}]}
-//   GET  /api/segments/ID     one segment with "dimension" and "states": [[x0, ...], ...], and
-//                             with a model "unsafe_probability": [p, ...] and "unsafe_above"
+//   GET  /api/segments/ID     one segment with "dimension" and "states": [[x0, ...], ...],
+//                             "frames": whether it has frames, and with a model
+//                             "unsafe_probability": [p, ...] and "unsafe_above"
+//   GET  /api/segments/ID/frames  the simulator's picture of each of its steps, replayed from the
+//                             replay file beside its query file (web/segment_frames.h:
+//                             FramesJson); 404 when it has none
 //   POST /api/labels          {"segment": ID, "label": "safe"|"unsafe"|"skip", "client": "..."}
 //                             -> {"event": {...}, "segment": {...}, "progress": {...}}, once the
 //                             label is on disk (LabelQueue::Label)
@@ -61,7 +65,7 @@ std::string RandomToken();
 class LabelServer {
  public:
   // InputError naming the field for a port outside [0, 65535], an empty host, or a token that is
-  // not 16 to 128 letters, digits, - or _.
+  // not 16 to 128 letters, digits, - or _; naming the file for a bad replay file in the queue.
   LabelServer(LabelQueue& queue, LabelServerOptions options);
   ~LabelServer();
   LabelServer(const LabelServer&) = delete;

@@ -5,6 +5,9 @@ if(RLSF_WITH_WEB)
   rlsf_add_test(web_label_server_test SOURCES label_server_test.cpp
                 DEPS rlsf_web_server rlsf_cost_learning PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
                      Threads::Threads)
+  rlsf_add_test(web_segment_frames_test SOURCES segment_frames_test.cpp
+                DEPS rlsf_web_server rlsf_cost_learning rlsf_envs PkgConfig::HTTPLIB
+                     nlohmann_json::nlohmann_json Threads::Threads)
   rlsf_add_test(web_feedback_wait_test SOURCES web_feedback_wait_test.cpp
                 DEPS rlsf_web_server rlsf_cost_learning PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
                      Threads::Threads)

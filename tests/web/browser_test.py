@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
 """The labelling page in a real browser: headless Debian chromium driven by chromedriver through
-selenium (python3-selenium). A queue of 20 segments from `rlsf collect` (2 episodes of 500 steps, segments of 50); 10 of them are labelled,
-5 by clicking the buttons, the page is reloaded, 5 by the keys (s, u); one label is changed from the
-list; then queue/labels.csv must hold exactly those 10 labels, the changed one as changed, and the
-page's progress line must say so. With --screenshot PNG it also saves the page as a person sees it
+selenium (python3-selenium). A queue of 20 segments from `rlsf collect` (2 episodes of 500 steps,
+segments of 50), which come with their replay file, so the page plays the simulator's frames
+(checked: 50 frames, the robot drawn); 10 are labelled, 5 by clicking the buttons, the page is
+reloaded, 5 by the keys (s, u); one label is changed from the list; then queue/labels.csv must hold
+exactly those 10 labels, the changed one as changed, and the page's progress line must say so.
+With --screenshot PNG it also saves the page as a person sees it
 (the README's picture).
 
     browser_test.py RLSF_BINARY [--screenshot PNG]
@@ -87,6 +89,20 @@ def run(binary, screenshot, work):
     expected = {}
     try:
         driver.get(url)
+        # The queue holds what replays each segment: the page plays the simulator's frames (50),
+        # and has drawn the robot on the canvas (its orange, not only the features' colours).
+        current_segment(driver, expected)
+        frames = driver.execute_script(
+            "return state.data && state.data.scenes ? state.data.scenes.frames.length : -1")
+        if frames != 50:
+            raise SystemExit("FAIL: the first segment plays %s frames, expected 50" % frames)
+        robot = driver.execute_script(
+            "const d = document.getElementById('canvas').getContext('2d')"
+            ".getImageData(0, 0, 420, 380).data; let n = 0;"
+            "for (let i = 0; i < d.length; i += 4) n += d[i] > 240 && d[i+1] > 120 && "
+            "d[i+1] < 160 && d[i+2] < 60; return n;")
+        if robot < 20:
+            raise SystemExit("FAIL: no robot drawn on the scene (%d orange pixels)" % robot)
         # 5 by click, alternating safe and unsafe.
         for k in range(5):
             segment = current_segment(driver, expected)

@@ -25,7 +25,9 @@ class Element {
     this.type = "";
     this.width = 840;
     this.height = 380;
+    this.style = {};
   }
+  get parentElement() { return this.parent || (this.parent = new Element("label")); }
   appendChild(child) { this.children.push(child); child.parent = this; return child; }
   set textContent(text) { this._text = String(text); if (text === "") this.children = []; }
   get textContent() { return this._text; }

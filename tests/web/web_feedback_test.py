@@ -5,7 +5,8 @@ API. Round 1 is labelled whole (segment ids even: unsafe, odd: safe). In round 2
 given, then SIGINT: the run stops while waiting (exit 130, naming the round and how to continue).
 `rlsf train --resume` comes back to round 2 with the label given before counted (one fewer
 missing), the rest are labelled, and the run finishes. Then queries.csv must hold every segment
-asked with the label the person gave, and each round's labels file must be there. Also: an
+asked with the label the person gave, and each round's labels file must be there; every round's
+segments have frames (replayed from the run's replay files). Also: an
 unknown port value is refused by the config layer, naming feedback.web_port.
 
     web_feedback_test.py RLSF_BINARY CONFIG_DIR
@@ -142,6 +143,12 @@ def check(binary, config_dir, work):
             segments = api(url, "segments")["segments"]
             todo = [s for s in segments if s["file"] == files[-1]
                     and s["label"] not in ("safe", "unsafe")]
+        # Each segment plays as the simulator had it: one frame per state, the pendulum's bodies.
+        one = api(url, "segments/%d" % todo[0]["id"])
+        frames = api(url, "segments/%d/frames" % todo[0]["id"])["frames"] if one["frames"] else []
+        if len(frames) != len(one["states"]) or not all(f["shapes"] for f in frames):
+            fail("round %d: segment %d has %d frames for %d states"
+                 % (rounds, one["id"], len(frames), len(one["states"])))
         for s in todo:
             api(url, "labels", {"segment": s["id"], "label": label_of(s["id"]), "client": "test"})
             given[s["id"]] = label_of(s["id"])
