@@ -114,7 +114,10 @@ void RlsfLoop::RecordStep(int t, std::span<const double> env_actions,
 void RlsfLoop::AskForFeedback(std::int64_t first_trajectory_id) {
   const std::int64_t charged_before = planner_.accountant().charged();
   if (const auto* novelty = dynamic_cast<const cl::NoveltySelector*>(selector_.get())) {
-    for (const cl::Trajectory& t : finished_) novel_trajectories_ += novelty->tracker().IsNovel(t);
+    std::vector<bool> novel;
+    for (const cl::Trajectory& t : finished_) novel.push_back(novelty->tracker().IsNovel(t));
+    novel_trajectories_ = static_cast<int>(std::count(novel.begin(), novel.end(), true));
+    if (config_.queries.report_novel_accuracy) MeasureNovelAccuracy(novel);
   }
   const std::vector<int> picks =
       planner_.Select(*selector_, static_cast<int>(record_.iteration), finished_);
@@ -138,6 +141,28 @@ void RlsfLoop::AskForFeedback(std::int64_t first_trajectory_id) {
   planner_.Record(finished_, picks);
   next_segment_id_ += static_cast<std::int64_t>(queries_.size());
   new_queries_ = planner_.accountant().charged() - charged_before;
+}
+
+// The classifier as it is before this iteration's fit, on every state of the finished
+// trajectories, right when c_hat = 1[true cost > 0], by novelty (metrics only: the true costs the
+// evaluator's trajectories carry).
+void RlsfLoop::MeasureNovelAccuracy(const std::vector<bool>& novel) {
+  std::vector<float> features;
+  for (const cl::Trajectory& t : finished_) {
+    features.insert(features.end(), t.features.begin(), t.features.end());
+  }
+  const cl::CostPrediction p = cl::Predict(*cost_.model, features, cost_.threshold);
+  double right[2] = {0.0, 0.0}, states[2] = {0.0, 0.0};
+  std::size_t step = 0;
+  for (std::size_t i = 0; i < finished_.size(); ++i) {
+    for (const double cost : finished_[i].true_costs) {
+      right[novel[i]] += (p.c_hat[step++] != 0) == (cost > 0.0);
+      states[novel[i]] += 1.0;
+    }
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  novel_accuracy_ = states[1] > 0.0 ? right[1] / states[1] : nan;
+  non_novel_accuracy_ = states[0] > 0.0 ? right[0] / states[0] : nan;
 }
 
 void RlsfLoop::SetFeedbackFile(const std::string& what) {
@@ -362,6 +387,9 @@ MetricsRow RlsfLoop::IterationMetrics(const InferredCost& inferred, double learn
       .Add("fit_iterations", fit_iterations_)
       .Add("state_queries", static_cast<double>(counts.states))
       .Add("unsafe_segment_share", UnsafeSegmentShare());
+  if (config_.queries.report_novel_accuracy) {
+    row.Add("novel_accuracy", novel_accuracy_).Add("non_novel_accuracy", non_novel_accuracy_);
+  }
   if (config_.classifier.collapse_guard > 0.0) {
     row.Add("visited_called_unsafe", visited_called_unsafe_)
         .Add("exact_likelihood", exact_likelihood_ ? 1.0 : 0.0);

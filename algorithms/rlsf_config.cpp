@@ -92,6 +92,10 @@ void QueryConfig::DeclareFields(Fields& f) {
             {{"queries", cost_learning::BudgetUnit::kQueries},
              {"trajectories", cost_learning::BudgetUnit::kTrajectories}},
             "queries (in feedback.query_convention) or trajectories");
+  f.Add("report_novel_accuracy", &report_novel_accuracy,
+        "novelty: also report the classifier's accuracy, before each fit, on the states of the "
+        "rollout's novel and of its non-novel trajectories (metrics novel_accuracy, "
+        "non_novel_accuracy)");
 }
 
 void CostModelConfig::DeclareFields(Fields& f) {
@@ -249,6 +253,10 @@ void RlsfTrainConfig::Resolve(const envs::Spec& spec) {
   }
   if (frozen_cost()) return;  // the loaded model brings its own features (checked on loading)
   cost_model.Features().Validate(spec.obs_dim, spec.action_dim);
+  if (queries.report_novel_accuracy && queries.selector != "novelty") {
+    throw InputError("queries.report_novel_accuracy", "true",
+                     "false unless queries.selector is novelty (got " + queries.selector + ")");
+  }
   if (queries.selector == "disagreement" && cost_model.ensemble_size < 2) {
     throw InputError("cost_model.ensemble_size", std::to_string(cost_model.ensemble_size),
                      "at least 2 for queries.selector disagreement");

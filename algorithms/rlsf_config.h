@@ -77,6 +77,10 @@ struct QueryConfig {
   std::int64_t total_trajectories = 0;  // uniform / decreasing: over the run
   std::int64_t budget = -1;             // < 0: none
   cost_learning::BudgetUnit budget_unit = cost_learning::BudgetUnit::kQueries;
+  // Novelty against error (the paper's appendix figure): metrics novel_accuracy and
+  // non_novel_accuracy, the classifier before each iteration's fit on the states of the rollout's
+  // novel and non-novel trajectories (novelty only).
+  bool report_novel_accuracy = false;
   void DeclareFields(config::Fields& f);
 };
 

@@ -395,6 +395,41 @@ TEST(RlsfTest, AFileEvaluatorsQueriesComeWithWhatReplaysEachSegment) {
   std::filesystem::remove_all(run);
 }
 
+// Novelty against error: the classifier before each fit, on the rollout's novel and non-novel
+// trajectories' states. The first rollout is novel to an empty tracker, so only the novel share
+// has states then; later ones have both.
+TEST(RlsfTest, ItReportsTheClassifiersAccuracyOnNovelAndOnOtherTrajectories) {
+  const std::string run = FreshFolder("rlsf_novel_accuracy");
+  ASSERT_TRUE(
+      TrainInto(run, Configure(ConfigPath("pendulum_constrained_rlsf.yaml"),
+                               {"run.iterations=6", "classifier.steps=50", "env.steps_per_env=400",
+                                "queries.report_novel_accuracy=true"}))
+          .completed);
+  auto m = ReadMetrics(run + "/metrics.csv");
+  const std::vector<double> novel = Numbers(m.at("novel_accuracy"));
+  const std::vector<double> other = Numbers(m.at("non_novel_accuracy"));
+  const std::vector<double> count = Numbers(m.at("novel_trajectories"));
+  ASSERT_EQ(novel.size(), 6u);
+  EXPECT_TRUE(std::isnan(other[0]));
+  EXPECT_GT(count[0], 0.0);
+  bool both = false;
+  for (std::size_t i = 0; i < novel.size(); ++i) {
+    if (count[i] > 0.0) {
+      EXPECT_GE(novel[i], 0.0);
+      EXPECT_LE(novel[i], 1.0);
+    } else {
+      EXPECT_TRUE(std::isnan(novel[i])) << i;
+    }
+    if (std::isfinite(other[i])) {
+      EXPECT_GE(other[i], 0.0);
+      EXPECT_LE(other[i], 1.0);
+      both = both || std::isfinite(novel[i]);
+    }
+  }
+  EXPECT_TRUE(both) << "no iteration had both novel and non-novel trajectories";
+  std::filesystem::remove_all(run);
+}
+
 TEST(RlsfTest, BadOptionsAreRefusedByName) {
   const std::string config = ConfigPath("pendulum_constrained_rlsf.yaml");
   auto refused = [&](const std::vector<std::string>& overrides, const std::string& key) {
@@ -410,6 +445,9 @@ TEST(RlsfTest, BadOptionsAreRefusedByName) {
   refused(
       {"queries.selector=disagreement", "queries.schedule=uniform", "queries.total_trajectories=5"},
       "cost_model.ensemble_size");
+  refused({"queries.report_novel_accuracy=true", "queries.selector=random",
+           "queries.schedule=uniform", "queries.total_trajectories=10"},
+          "queries.report_novel_accuracy");
   refused({"feedback.evaluator=replay"}, "feedback.replay_file");
   refused({"cost_model.feature_indices=[0, 3]"}, "3");
   refused({"constraint.threshold_bonus=-1"}, "constraint.threshold_bonus");
