@@ -9,21 +9,22 @@ sweep:
   experiments:
     - {name: point_circle/100k, config: ../point_circle_rlsf.yaml,
        set: ['buffer.safe_capacity_rows=100000', 'buffer.unsafe_capacity_rows=100000'],
-       labels: {task: point_circle, capacity: 100k}}
+       labels: {task: point_circle, method: buffer_100k}}
     - {name: point_circle/1M, config: ../point_circle_rlsf.yaml,
        set: ['buffer.safe_capacity_rows=1000000', 'buffer.unsafe_capacity_rows=1000000'],
-       labels: {task: point_circle, capacity: 1M}}
+       labels: {task: point_circle, method: buffer_1M}}
     - {name: point_circle/4M, config: ../point_circle_rlsf.yaml,
        set: ['buffer.safe_capacity_rows=4000000', 'buffer.unsafe_capacity_rows=4000000'],
-       labels: {task: point_circle, capacity: 4M}}
+       labels: {task: point_circle, method: buffer_4M}}
     - {name: point_goal/100k, config: ../point_goal_rlsf.yaml,
        set: ['buffer.safe_capacity_rows=100000', 'buffer.unsafe_capacity_rows=100000'],
-       labels: {task: point_goal, capacity: 100k}}
+       labels: {task: point_goal, method: buffer_100k}}
     - {name: point_goal/1M, config: ../point_goal_rlsf.yaml,
        set: ['buffer.safe_capacity_rows=1000000', 'buffer.unsafe_capacity_rows=1000000'],
-       labels: {task: point_goal, capacity: 1M}}
+       labels: {task: point_goal, method: buffer_1M}}
     - {name: point_goal/4M, config: ../point_goal_rlsf.yaml,
        set: ['buffer.safe_capacity_rows=4000000', 'buffer.unsafe_capacity_rows=4000000'],
-       labels: {task: point_goal, capacity: 4M}}
+       labels: {task: point_goal, method: buffer_4M}}
   seeds: 3
   set: [run.checkpoint_every_iterations=10]
+  table: paper  # paper_table.csv: task, method (buffer_100k, buffer_1M, buffer_4M), seed, ...

@@ -52,3 +52,4 @@ sweep:
        labels: {task: point_goal, method: disagreement}}
   seeds: 3
   set: [run.checkpoint_every_iterations=10]
+  table: paper  # paper_table.csv: task, method, seed, return, violation_rate, queries, env_steps
