@@ -4,7 +4,7 @@
 # The label server's target needs cpp-httplib (RLSF_WITH_WEB).
 set(rlsf_fuzz_deps rlsf_algorithms rlsf_cost_learning rlsf_notebooks_export rlsf_web)
 set(rlsf_fuzz_names config_fuzz feedback_csv_fuzz label_file_fuzz label_queue_fuzz model_file_fuzz
-    checkpoint_fuzz run_folder_fuzz)
+    checkpoint_fuzz run_folder_fuzz replay_file_fuzz)
 set(rlsf_fuzz_definitions RLSF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(RLSF_WITH_WEB)
   list(APPEND rlsf_fuzz_deps rlsf_web_server)

@@ -21,11 +21,13 @@
 #include "cost_learning/evaluators.h"
 #include "cost_learning/feedback.h"
 #include "cost_learning/model_file.h"
+#include "cost_learning/replay_file.h"
 #include "notebooks_export/run_data.h"
 #include "tests/fuzz/fuzz_util.h"
 #include "web/label_queue.h"
 #ifdef RLSF_FUZZ_LABEL_SERVER
 #include "tests/fuzz/label_server_target.h"
+#include "web/segment_frames.h"
 #endif
 
 namespace rlsf::fuzz {
@@ -146,6 +148,42 @@ inline void RunFolderTarget(const std::uint8_t* data, std::size_t size) {
   ExpectReadOrInputError([&] { (void)notebooks_export::ReadRun(dir); });
 }
 
+// A replay file (cost_learning/replay_file.h), hand-made (no checksum file) as a person might
+// leave one; with the page's server built (RLSF_FUZZ_LABEL_SERVER), one that reads is then put
+// beside a fixed query file (trajectory 0: steps [0, 3) and [3, 6); trajectory 1: [0, 2)) and
+// the page's frames are replayed from it (web/segment_frames.h: the task it names, stepped with
+// its actions).
+inline void ReplayFileTarget(const std::uint8_t* data, std::size_t size) {
+  const std::string dir = ScratchDir() + "/replay_queue";
+  std::filesystem::create_directories(dir);
+  const std::string path = WriteScratch("replay_queue/queries.replay.json", AsText(data, size));
+  std::filesystem::remove(ChecksumPath(path));
+  ExpectReadOrInputError([&] { (void)cost_learning::ReadReplayFile(path); });
+#ifdef RLSF_FUZZ_LABEL_SERVER
+  struct Queue {
+    explicit Queue(const std::string& dir) {
+      std::vector<cost_learning::Trajectory> trajectories(2);
+      for (int i = 0; i < 2; ++i) {
+        trajectories[i].dimension = 3;
+        trajectories[i].features.assign(3 * (i == 0 ? 6 : 2), 0.25f);
+        trajectories[i].true_costs.assign(i == 0 ? 6 : 2, 0.0);
+      }
+      const std::vector<int> all = {0, 1};
+      cost_learning::WriteSegmentQueriesCsv(
+          cost_learning::MakeSegmentQueries(trajectories, all, 3, 0), dir + "/queries.csv");
+    }
+  };
+  static const Queue queue(dir);
+  ExpectReadOrInputError([&] {
+    const web::LabelQueue labels(dir);
+    const web::SegmentFrames frames(labels);
+    for (const web::QueueSegment& segment : labels.segments()) {
+      if (frames.has(segment.id)) (void)web::FramesJson(frames.Frames(segment)).dump();
+    }
+  });
+#endif
+}
+
 // The targets by name (the folder names of corpus/ and regressions/).
 struct NamedTarget {
   const char* name;
@@ -160,6 +198,7 @@ inline const std::vector<NamedTarget>& Targets() {
       {"model_file_fuzz", ModelFileTarget},
       {"checkpoint_fuzz", CheckpointTarget},
       {"run_folder_fuzz", RunFolderTarget},
+      {"replay_file_fuzz", ReplayFileTarget},
 #ifdef RLSF_FUZZ_LABEL_SERVER
       {"label_server_fuzz", LabelServerTarget},
 #endif
