@@ -5,12 +5,20 @@
 # target's executions, coverage (libFuzzer's cov: edges and ft: features) and verdict; a crash, a
 # leak or a time-out leaves its input in BUILD/fuzz-artifacts/ and makes the script exit 1.
 #
-#   scripts/run_fuzz.sh [BUILD] [SECONDS]        (defaults: build-fuzz, 60)
+#   scripts/run_fuzz.sh [BUILD] [SECONDS] [TARGET ...]   (defaults: build-fuzz, 60, every target)
 set -uo pipefail
 build=${1:-build-fuzz}
 seconds=${2:-60}
+shift $(($# < 2 ? $# : 2))
 here=$(cd "$(dirname "$0")/.." && pwd)
-targets=$(cd "$build/tests/fuzz" && ls -1 *_fuzz 2> /dev/null)
+if [ $# -gt 0 ]; then
+  targets="$*"
+  for t in $targets; do
+    [ -x "$build/tests/fuzz/$t" ] || { echo "run_fuzz: $t: not a fuzz target of $build/tests/fuzz" >&2; exit 2; }
+  done
+else
+  targets=$(cd "$build/tests/fuzz" && ls -1 *_fuzz 2> /dev/null)
+fi
 [ -n "$targets" ] || { echo "run_fuzz: no fuzz targets in $build/tests/fuzz (make fuzz builds them)" >&2; exit 2; }
 mkdir -p "$build/fuzz-artifacts" "$build/fuzz-logs"
 status=0
