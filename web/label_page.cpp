@@ -240,8 +240,8 @@ function drawScene(g, scenes, t, pad, w, h) {
       g.globalAlpha = s.kind === "road" ? 1 : area ? 0.3 : 0.85;
       g.fillStyle = s.colour; g.fill(); g.globalAlpha = 1;
     }
-    g.strokeStyle = s.colour; g.lineWidth = line ? 2 : s.kind === "road" ? 0 : 1.5;
-    if (g.lineWidth > 0) g.stroke();
+    const width = line ? 2 : s.kind === "road" ? 0 : 1.5;  // a canvas ignores a width of 0
+    if (width > 0) { g.strokeStyle = s.colour; g.lineWidth = width; g.stroke(); }
     g.setLineDash([]);
   }
   g.strokeStyle = "#1565c0"; g.lineWidth = 2; g.beginPath();

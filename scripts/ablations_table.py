@@ -1,0 +1,149 @@
+#!/usr/bin/env python3
+"""The ablations' tables (docs/ablations.md) from their sweep folders.
+
+Reads the finished runs of each ablation sweep folder given (configs/sweeps/ablation_sampling.yaml,
+ablation_segment_length.yaml, ablation_buffer.yaml; the figures of experiments/paper_table.h,
+read from the run folders so that a sweep still running counts what it has finished), writes
+OUT_CSV with one row a run (ablation,task,method,seed,return,violation_rate,queries,env_steps,
+learnt_over_true,novel_accuracy,non_novel_accuracy) and prints, per ablation, the Markdown table
+of return, violation rate, queries, the learnt-over-true episode cost ratio and, where the runs
+report it, the classifier's accuracy on novel and non-novel trajectories: mean +- std over the
+seeds.
+
+  return, violation_rate   the means of the last 10 iterations' episode_return and violation_rate
+  queries                  the run's last cumulative count
+  learnt_over_true         sum of inferred_cost over sum of true_cost, all iterations
+  novel_accuracy, ...      the mean over the iterations that have one
+
+Usage: /usr/bin/python3 scripts/ablations_table.py SWEEP [SWEEP ...] OUT_CSV
+  e.g. /usr/bin/python3 scripts/ablations_table.py runs/ablation_sampling \
+         runs/ablation_segment_length runs/ablation_buffer docs/results/ablations.csv
+"""
+import csv
+import glob
+import json
+import math
+import os
+import statistics
+import sys
+import tempfile
+
+COLUMNS = ["ablation", "task", "method", "seed", "return", "violation_rate", "queries",
+           "env_steps", "learnt_over_true", "novel_accuracy", "non_novel_accuracy"]
+
+
+def number(text):
+    try:
+        return float(text)
+    except ValueError:
+        return float("nan")
+
+
+def finite_mean(values):
+    values = [v for v in values if math.isfinite(v)]
+    return statistics.fmean(values) if values else float("nan")
+
+
+def read_run(path):
+    """The figures of one finished run folder, or None."""
+    try:
+        with open(os.path.join(path, "summary.json")) as f:
+            if json.load(f).get("finished") is not True:
+                return None
+    except (OSError, ValueError):
+        return None
+    with open(os.path.join(path, "metrics.csv"), newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        return None
+    column = lambda name: [number(r[name]) for r in rows] if name in rows[0] else []
+    tail = rows[-10:]
+    learnt, true = sum(column("inferred_cost")), sum(column("true_cost"))
+    return {
+        "return": finite_mean([number(r["episode_return"]) for r in tail]),
+        "violation_rate": finite_mean([number(r["violation_rate"]) for r in tail]),
+        "queries": number(rows[-1].get("queries", "nan")),
+        "env_steps": number(rows[-1]["env_steps"]),
+        "learnt_over_true": learnt / true if true > 0 else float("nan"),
+        "novel_accuracy": finite_mean(column("novel_accuracy")),
+        "non_novel_accuracy": finite_mean(column("non_novel_accuracy")),
+    }
+
+
+def experiments(sweep):
+    """(name, task, method) of each experiment of the sweep, in its order."""
+    with open(os.path.join(sweep, "sweep.json")) as f:
+        spec = json.load(f)
+    found = []
+    for e in spec["spec"]["experiments"] if "spec" in spec else spec["experiments"]:
+        labels = e.get("labels", {})
+        found.append((e["name"], labels.get("task", ""), labels.get("method", e["name"])))
+    return found
+
+
+def figure(value, digits):
+    """`digits` significant digits, but whole numbers written out (8,327, not 8.33e+03)."""
+    return "{:,.0f}".format(value) if abs(value) >= 10 ** digits else "%.*g" % (digits, value)
+
+
+def cell(values, scale=1.0):
+    values = [v * scale for v in values if math.isfinite(v)]
+    if not values:
+        return "n/a"
+    if len(values) == 1:
+        return figure(values[0], 3)
+    return "%s ± %s" % (figure(statistics.fmean(values), 3), figure(statistics.stdev(values), 2))
+
+
+def main():
+    if len(sys.argv) < 3:
+        raise SystemExit(__doc__)
+    sweeps, out_csv = sys.argv[1:-1], sys.argv[-1]
+    rows = []
+    for sweep in sweeps:
+        ablation = os.path.basename(os.path.normpath(sweep)).replace("ablation_", "")
+        for name, task, method in experiments(sweep):
+            for seed_dir in sorted(glob.glob(os.path.join(sweep, "runs", name, "seed_*"))):
+                if not os.path.isdir(seed_dir):
+                    continue
+                run = read_run(seed_dir)
+                if run is None:
+                    continue
+                run.update(ablation=ablation, task=task, method=method,
+                           seed=int(seed_dir.rsplit("_", 1)[1]))
+                rows.append(run)
+    # Written whole to a temporary file, then renamed: never half-written.
+    folder = os.path.dirname(os.path.abspath(out_csv))
+    with tempfile.NamedTemporaryFile("w", dir=folder, delete=False, newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=COLUMNS)
+        writer.writeheader()
+        for r in rows:
+            writer.writerow({k: r[k] for k in COLUMNS})
+    os.replace(f.name, out_csv)
+
+    for ablation in dict.fromkeys(r["ablation"] for r in rows):
+        mine = [r for r in rows if r["ablation"] == ablation]
+        with_accuracy = any(math.isfinite(r["novel_accuracy"]) for r in mine)
+        print("\n### %s\n" % ablation)
+        header = ["task", "method", "seeds", "return", "violation rate (%)", "queries",
+                  "learnt / true cost"]
+        if with_accuracy:
+            header += ["accuracy, novel", "accuracy, non-novel"]
+        print("| " + " | ".join(header) + " |")
+        print("|" + "---|" * len(header))
+        for task in dict.fromkeys(r["task"] for r in mine):
+            for method in dict.fromkeys(r["method"] for r in mine if r["task"] == task):
+                runs = [r for r in mine if r["task"] == task and r["method"] == method]
+                line = [task, method, str(len(runs)), cell([r["return"] for r in runs]),
+                        cell([r["violation_rate"] for r in runs], 100.0),
+                        cell([r["queries"] for r in runs]),
+                        cell([r["learnt_over_true"] for r in runs])]
+                if with_accuracy:
+                    line += [cell([r["novel_accuracy"] for r in runs]),
+                             cell([r["non_novel_accuracy"] for r in runs])]
+                print("| " + " | ".join(line) + " |")
+    print("\n%d runs -> %s" % (len(rows), out_csv))
+
+
+if __name__ == "__main__":
+    main()
