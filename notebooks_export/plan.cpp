@@ -179,6 +179,11 @@ const std::vector<Panel>& LearningCurvePanels() {
        "share of the iteration's segments", false},
       {"overestimation_estimate", "overestimation_estimate", "Adaptive bonus's estimate",
        "b_hat (additive) or rho_hat (ratio)", false},
+      // Novelty against error (queries.report_novel_accuracy, docs/ablations.md).
+      {"novel_accuracy", "novel_accuracy", "Accuracy on novel trajectories (before the fit)",
+       "accuracy", false},
+      {"non_novel_accuracy", "non_novel_accuracy",
+       "Accuracy on non-novel trajectories (before the fit)", "accuracy", false},
   };
   return panels;
 }

@@ -28,8 +28,8 @@ struct Panel {
   bool show_cost_limit = false;  // a dashed line at the runs' cost limit
 };
 // return, true_cost, inferred_cost, lambda, queries, classifier_accuracy, bias_estimate,
-// false_positive_rate, false_negative_rate, unsafe_segment_share, overestimation_estimate (each
-// only when some run has the column).
+// false_positive_rate, false_negative_rate, unsafe_segment_share, overestimation_estimate,
+// novel_accuracy, non_novel_accuracy (each only when some run has the column).
 const std::vector<Panel>& LearningCurvePanels();
 
 // One line of a panel: row i holds the mean, min and max over the group's runs that have a finite
