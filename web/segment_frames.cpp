@@ -61,7 +61,8 @@ SegmentFrames::SegmentFrames(const LabelQueue& queue) {
     const std::string path = cl::ReplayPathOf((fs::path(queue.dir()) / name).string());
     if (!fs::exists(path)) continue;
     auto file = std::make_unique<cl::ReplayFile>(cl::ReadReplayFile(path));
-    std::unique_ptr<envs::Environment> env = envs::MakeEnvironment(file->task, path + ": task");
+    std::unique_ptr<envs::Environment>& env = envs_[file->task];  // one a task, for every round
+    if (!env) env = envs::MakeEnvironment(file->task, path + ": task");
     if (env->spec().action_dim != file->action_dim) {
       throw InputError(path + ": action_dim", std::to_string(file->action_dim),
                        fmt::format("{}'s {}", file->task, env->spec().action_dim));
@@ -80,7 +81,6 @@ SegmentFrames::SegmentFrames(const LabelQueue& queue) {
       }
       sources_[segment.id] = Source{env.get(), replay};
     }
-    envs_.push_back(std::move(env));
     files_.push_back(std::move(file));
   }
 }

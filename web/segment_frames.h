@@ -13,8 +13,10 @@
 // Frames() may be called from several threads at once (each call steps its own state).
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <unordered_map>
 #include <vector>
 
@@ -42,9 +44,9 @@ class SegmentFrames {
     const envs::Environment* env = nullptr;
     const cost_learning::TrajectoryReplay* replay = nullptr;
   };
-  std::vector<std::unique_ptr<envs::Environment>> envs_;           // one per replay file
-  std::vector<std::unique_ptr<cost_learning::ReplayFile>> files_;  // stable addresses
-  std::unordered_map<std::int64_t, Source> sources_;               // by segment id
+  std::map<std::string, std::unique_ptr<envs::Environment>> envs_;  // by task name
+  std::vector<std::unique_ptr<cost_learning::ReplayFile>> files_;   // stable addresses
+  std::unordered_map<std::int64_t, Source> sources_;                // by segment id
 };
 
 // {"region": [min_x, max_x, min_y, max_y] (covering every frame's region and robot),
