@@ -3,7 +3,8 @@
 
 Reads the finished runs of each ablation sweep folder given (configs/sweeps/ablation_sampling.yaml,
 ablation_segment_length.yaml, ablation_buffer.yaml; the figures of experiments/paper_table.h,
-read from the run folders so that a sweep still running counts what it has finished), writes
+read from the run folders by sweep_runs.py, so that a sweep still running counts what it has
+finished), writes
 OUT_CSV with one row a run (ablation,task,method,seed,return,violation_rate,queries,env_steps,
 learnt_over_true,novel_accuracy,non_novel_accuracy) and prints, per ablation, the Markdown table
 of return, violation rate, queries, the learnt-over-true episode cost ratio and, where the runs
@@ -20,7 +21,6 @@ Usage: /usr/bin/python3 scripts/ablations_table.py SWEEP [SWEEP ...] OUT_CSV
          runs/ablation_segment_length runs/ablation_buffer docs/results/ablations.csv
 """
 import csv
-import glob
 import json
 import math
 import os
@@ -28,15 +28,10 @@ import statistics
 import sys
 import tempfile
 
+from sweep_runs import read_runs
+
 COLUMNS = ["ablation", "task", "method", "seed", "return", "violation_rate", "queries",
            "env_steps", "learnt_over_true", "novel_accuracy", "non_novel_accuracy"]
-
-
-def number(text):
-    try:
-        return float(text)
-    except ValueError:
-        return float("nan")
 
 
 def finite_mean(values):
@@ -44,41 +39,21 @@ def finite_mean(values):
     return statistics.fmean(values) if values else float("nan")
 
 
-def read_run(path):
-    """The figures of one finished run folder, or None."""
-    try:
-        with open(os.path.join(path, "summary.json")) as f:
-            if json.load(f).get("finished") is not True:
-                return None
-    except (OSError, ValueError):
-        return None
-    with open(os.path.join(path, "metrics.csv"), newline="") as f:
-        rows = list(csv.DictReader(f))
-    if not rows:
-        return None
-    column = lambda name: [number(r[name]) for r in rows] if name in rows[0] else []
-    tail = rows[-10:]
+def add_figures(run):
+    """The ablations' own figures, from the run's metrics.csv rows."""
+    rows = run["rows"]
+    column = lambda name: [float(r[name]) for r in rows] if name in rows[0] else []
     learnt, true = sum(column("inferred_cost")), sum(column("true_cost"))
-    return {
-        "return": finite_mean([number(r["episode_return"]) for r in tail]),
-        "violation_rate": finite_mean([number(r["violation_rate"]) for r in tail]),
-        "queries": number(rows[-1].get("queries", "nan")),
-        "env_steps": number(rows[-1]["env_steps"]),
-        "learnt_over_true": learnt / true if true > 0 else float("nan"),
-        "novel_accuracy": finite_mean(column("novel_accuracy")),
-        "non_novel_accuracy": finite_mean(column("non_novel_accuracy")),
-    }
+    run["learnt_over_true"] = learnt / true if true > 0 else float("nan")
+    run["novel_accuracy"] = finite_mean(column("novel_accuracy"))
+    run["non_novel_accuracy"] = finite_mean(column("non_novel_accuracy"))
 
 
-def experiments(sweep):
-    """(name, task, method) of each experiment of the sweep, in its order."""
+def experiment_order(sweep):
+    """(task, method) -> its place in the sweep's list of experiments (task/method)."""
     with open(os.path.join(sweep, "sweep.json")) as f:
-        spec = json.load(f)
-    found = []
-    for e in spec["spec"]["experiments"] if "spec" in spec else spec["experiments"]:
-        labels = e.get("labels", {})
-        found.append((e["name"], labels.get("task", ""), labels.get("method", e["name"])))
-    return found
+        experiments = json.load(f)["experiments"]
+    return {tuple(e["name"].split("/", 1)): i for i, e in enumerate(experiments)}
 
 
 def figure(value, digits):
@@ -102,16 +77,12 @@ def main():
     rows = []
     for sweep in sweeps:
         ablation = os.path.basename(os.path.normpath(sweep)).replace("ablation_", "")
-        for name, task, method in experiments(sweep):
-            for seed_dir in sorted(glob.glob(os.path.join(sweep, "runs", name, "seed_*"))):
-                if not os.path.isdir(seed_dir):
-                    continue
-                run = read_run(seed_dir)
-                if run is None:
-                    continue
-                run.update(ablation=ablation, task=task, method=method,
-                           seed=int(seed_dir.rsplit("_", 1)[1]))
-                rows.append(run)
+        order = experiment_order(sweep)
+        runs = sorted(read_runs(sweep), key=lambda r: (order[(r["task"], r["method"])], int(r["seed"])))
+        for run in runs:
+            add_figures(run)
+            run["ablation"] = ablation
+            rows.append(run)
     # Written whole to a temporary file, then renamed: never half-written.
     folder = os.path.dirname(os.path.abspath(out_csv))
     with tempfile.NamedTemporaryFile("w", dir=folder, delete=False, newline="") as f:

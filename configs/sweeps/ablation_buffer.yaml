@@ -7,22 +7,22 @@
 #   build/rlsf sweep --config configs/sweeps/ablation_buffer.yaml --jobs 2 --out runs/ablation_buffer
 sweep:
   experiments:
-    - {name: point_circle/100k, config: ../point_circle_rlsf.yaml,
+    - {name: point_circle/buffer_100k, config: ../point_circle_rlsf.yaml,
        set: ['buffer.safe_capacity_rows=100000', 'buffer.unsafe_capacity_rows=100000'],
        labels: {task: point_circle, method: buffer_100k}}
-    - {name: point_circle/1M, config: ../point_circle_rlsf.yaml,
+    - {name: point_circle/buffer_1M, config: ../point_circle_rlsf.yaml,
        set: ['buffer.safe_capacity_rows=1000000', 'buffer.unsafe_capacity_rows=1000000'],
        labels: {task: point_circle, method: buffer_1M}}
-    - {name: point_circle/4M, config: ../point_circle_rlsf.yaml,
+    - {name: point_circle/buffer_4M, config: ../point_circle_rlsf.yaml,
        set: ['buffer.safe_capacity_rows=4000000', 'buffer.unsafe_capacity_rows=4000000'],
        labels: {task: point_circle, method: buffer_4M}}
-    - {name: point_goal/100k, config: ../point_goal_rlsf.yaml,
+    - {name: point_goal/buffer_100k, config: ../point_goal_rlsf.yaml,
        set: ['buffer.safe_capacity_rows=100000', 'buffer.unsafe_capacity_rows=100000'],
        labels: {task: point_goal, method: buffer_100k}}
-    - {name: point_goal/1M, config: ../point_goal_rlsf.yaml,
+    - {name: point_goal/buffer_1M, config: ../point_goal_rlsf.yaml,
        set: ['buffer.safe_capacity_rows=1000000', 'buffer.unsafe_capacity_rows=1000000'],
        labels: {task: point_goal, method: buffer_1M}}
-    - {name: point_goal/4M, config: ../point_goal_rlsf.yaml,
+    - {name: point_goal/buffer_4M, config: ../point_goal_rlsf.yaml,
        set: ['buffer.safe_capacity_rows=4000000', 'buffer.unsafe_capacity_rows=4000000'],
        labels: {task: point_goal, method: buffer_4M}}
   seeds: 3
