@@ -147,11 +147,7 @@ void RlsfLoop::AskForFeedback(std::int64_t first_trajectory_id) {
 // trajectories, right when c_hat = 1[true cost > 0], by novelty (metrics only: the true costs the
 // evaluator's trajectories carry).
 void RlsfLoop::MeasureNovelAccuracy(const std::vector<bool>& novel) {
-  std::vector<float> features;
-  for (const cl::Trajectory& t : finished_) {
-    features.insert(features.end(), t.features.begin(), t.features.end());
-  }
-  const cl::CostPrediction p = cl::Predict(*cost_.model, features, cost_.threshold);
+  const cl::CostPrediction p = cl::Predict(*cost_.model, FinishedFeatures(), cost_.threshold);
   double right[2] = {0.0, 0.0}, states[2] = {0.0, 0.0};
   std::size_t step = 0;
   for (std::size_t i = 0; i < finished_.size(); ++i) {
@@ -264,12 +260,16 @@ void RlsfLoop::EstimateRolloutBias(int due) {
   overestimation_->RecordRollout(learnt, static_cast<std::int64_t>(finished_.size()), state_labels);
 }
 
-void RlsfLoop::PredictFinished() {
+std::vector<float> RlsfLoop::FinishedFeatures() const {
   std::vector<float> features;
   for (const cl::Trajectory& t : finished_) {
     features.insert(features.end(), t.features.begin(), t.features.end());
   }
-  finished_prediction_ = cl::Predict(*cost_.model, features, cost_.threshold);
+  return features;
+}
+
+void RlsfLoop::PredictFinished() {
+  finished_prediction_ = cl::Predict(*cost_.model, FinishedFeatures(), cost_.threshold);
 }
 
 double RlsfLoop::StepCost(const cl::CostPrediction& p, std::size_t i) const {

@@ -162,6 +162,7 @@ class RlsfLoop : public TrainingLoop {
   // The classifier's prediction on this rollout's finished episodes (their steps in order), after
   // the fit: made once an iteration, read by the adaptive bonus and by Relabel.
   void PredictFinished();
+  std::vector<float> FinishedFeatures() const;  // finished_'s states, one after the other
   double StepCost(const cost_learning::CostPrediction& p, std::size_t i) const;  // c_hat or 1-p
   void GuardAgainstCollapse();
   // The file evaluator's file for this iteration's `what` (queries, states), in the run folder.
