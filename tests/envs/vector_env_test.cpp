@@ -299,24 +299,25 @@ TEST(VectorEnvTest, PartsOfAPairStepAwayFromTheirBoundary) {
       return -1;
     };
     for (int step = 0; step < 3; ++step) {
+      // The parts this step runs on: the balancer may move them at its end (on a busy machine).
+      std::vector<int> begin;
+      for (int p = 0; p <= vec.num_parts(); ++p) begin.push_back(vec.part_begin(p));
       env.steps_.clear();
       vec.Step(TestActions(11, step));
       ASSERT_EQ(env.steps_.size(), 11u);
-      for (int p = 0; p < vec.num_parts(); ++p) {
+      for (int p = 0; p + 1 < static_cast<int>(begin.size()); ++p) {
         std::vector<int> order;
         std::thread::id thread;
         for (const RecordingPendulum::Call& call : env.steps_) {
           const int slot = slot_of(call.state);
-          if (slot < vec.part_begin(p) || slot >= vec.part_begin(p + 1)) continue;
+          if (slot < begin[p] || slot >= begin[p + 1]) continue;
           if (order.empty()) thread = call.thread;
           EXPECT_EQ(call.thread, thread) << "part " << p << " on two threads";
           order.push_back(slot);
         }
         std::vector<int> expected;
-        for (int slot = vec.part_begin(p); slot < vec.part_begin(p + 1); ++slot) {
-          expected.push_back(slot);
-        }
-        const bool downwards = p % 2 == 0 && p + 1 < vec.num_parts();
+        for (int slot = begin[p]; slot < begin[p + 1]; ++slot) expected.push_back(slot);
+        const bool downwards = p % 2 == 0 && p + 2 < static_cast<int>(begin.size());
         if (downwards) std::reverse(expected.begin(), expected.end());
         EXPECT_EQ(order, expected) << "part " << p;
       }
