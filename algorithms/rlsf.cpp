@@ -31,12 +31,14 @@ IterationReport RlsfLoop::RunIteration() {
 
   new_queries_ = 0;
   novel_trajectories_ = 0;
+  surrogate_gradient_norm_ = mle_gradient_norm_ = std::numeric_limits<double>::quiet_NaN();
   if (!config_.frozen_cost()) {
     clock.Restart();
     AskForFeedback(next_trajectory_id_);  // 2-4: select, segment, label; D_g, D_b, hash counts
     timing_.feedback = clock.ElapsedSeconds();
     clock.Restart();
     if ((record_.iteration + 1) % config_.classifier.every_iterations == 0) {
+      if (config_.classifier.report_gradient_norms) MeasureGradientNorms();
       FitClassifier();  // 5: warm-started, through the solver layer
       if (config_.classifier.collapse_guard > 0.0) GuardAgainstCollapse();
     }
@@ -306,6 +308,15 @@ double RlsfLoop::LearnerLimit() const {
   return overestimation_->LearnerLimit(c.cost_limit, c.learner_limit_offset);
 }
 
+// Both losses' gradients at the parameters this iteration's fit starts from, on the data it fits.
+void RlsfLoop::MeasureGradientNorms() {
+  if (buffers_.size() == 0) return;
+  cl::FitData data = cl::FromBlocks(dimension_, buffers_.safe_rows(), buffers_.unsafe_rows());
+  data.segments = &*segments_;
+  surrogate_gradient_norm_ = cl::GradientNorm(cost_.model.get(), data, cl::LossKind::kSurrogate);
+  mle_gradient_norm_ = cl::GradientNorm(cost_.model.get(), data, cl::LossKind::kSegmentLikelihood);
+}
+
 void RlsfLoop::FitClassifier() {
   if (buffers_.size() == 0) return;
   const ClassifierConfig& c = config_.classifier;
@@ -389,6 +400,10 @@ MetricsRow RlsfLoop::IterationMetrics(const InferredCost& inferred, double learn
       .Add("unsafe_segment_share", UnsafeSegmentShare());
   if (config_.queries.report_novel_accuracy) {
     row.Add("novel_accuracy", novel_accuracy_).Add("non_novel_accuracy", non_novel_accuracy_);
+  }
+  if (config_.classifier.report_gradient_norms) {
+    row.Add("surrogate_gradient_norm", surrogate_gradient_norm_)
+        .Add("mle_gradient_norm", mle_gradient_norm_);
   }
   if (config_.classifier.collapse_guard > 0.0) {
     row.Add("visited_called_unsafe", visited_called_unsafe_)

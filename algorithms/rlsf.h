@@ -47,7 +47,9 @@
 // unsafe; nan without queries); with queries.report_novel_accuracy also novel_accuracy and
 // non_novel_accuracy (the classifier before this iteration's fit, right on the states of the
 // rollout's novel and of its non-novel trajectories; nan when there is none of the kind); with
-// classifier.collapse_guard also visited_called_unsafe
+// classifier.report_gradient_norms also surrogate_gradient_norm and mle_gradient_norm (|grad L/N|
+// of Eq. 4 and of Eq. 3 at the parameters this iteration's fit starts from; nan without a fit);
+// with classifier.collapse_guard also visited_called_unsafe
 // (the guard's check: the share of the rollout's states called unsafe, after the fit) and
 // exact_likelihood (1 once it switched); with the adaptive bonus also overestimation_estimate (the
 // form's: b_hat or rho_hat), overestimation_ratio (rho_hat), overestimation_bias (b_hat),
@@ -168,6 +170,7 @@ class RlsfLoop : public TrainingLoop {
   // The file evaluator's file for this iteration's `what` (queries, states), in the run folder.
   void SetFeedbackFile(const std::string& what);
   void MeasureNovelAccuracy(const std::vector<bool>& novel);
+  void MeasureGradientNorms();
   // The replay file of the file evaluator's query file for `queries` (none for other evaluators).
   void WriteReplays(std::span<const cost_learning::SegmentQuery> queries) const;
   InferredCost Relabel();
@@ -208,6 +211,8 @@ class RlsfLoop : public TrainingLoop {
   // queries.report_novel_accuracy: this iteration's, before the fit (NaN: no such trajectory).
   double novel_accuracy_ = std::numeric_limits<double>::quiet_NaN();
   double non_novel_accuracy_ = std::numeric_limits<double>::quiet_NaN();
+  double surrogate_gradient_norm_ = std::numeric_limits<double>::quiet_NaN();
+  double mle_gradient_norm_ = std::numeric_limits<double>::quiet_NaN();
   cost_learning::CostPrediction finished_prediction_;  // PredictFinished's, this iteration's
   bool exact_likelihood_ = false;  // the collapse guard switched the fits to Eq. 3
   double visited_called_unsafe_ = std::numeric_limits<double>::quiet_NaN();

@@ -154,6 +154,10 @@ void ClassifierConfig::DeclareFields(Fields& f) {
         "for the rest of the run")
       .Range(0.0, 1.0);
   f.Add("every_iterations", &every_iterations, "fit after every n-th iteration").Min(1);
+  f.Add("report_gradient_norms", &report_gradient_norms,
+        "also report, before each fit, the norms of the surrogate's (Eq. 4) and of the exact "
+        "likelihood's (Eq. 3) gradients at the classifier's parameters (metrics "
+        "surrogate_gradient_norm, mle_gradient_norm)");
 }
 
 void BufferConfig::DeclareFields(Fields& f) {

@@ -123,6 +123,10 @@ struct ClassifierConfig {
   // state per unsafe segment. No true cost is read.
   double collapse_guard = 0.0;
   int every_iterations = 1;  // fit after every n-th iteration's feedback
+  // Before each fit, the norms of the surrogate's and of the exact likelihood's gradients at the
+  // classifier's parameters (metrics surrogate_gradient_norm, mle_gradient_norm; the Eq. 3
+  // against Eq. 4 ablation, docs/ablations.md). A forward and backward pass over the data each.
+  bool report_gradient_norms = false;
   void DeclareFields(config::Fields& f);
 };
 

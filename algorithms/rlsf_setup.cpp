@@ -175,8 +175,9 @@ RlsfLoop::RlsfLoop(const RlsfTrainConfig& config)
       planner_(Schedule(config, runner_.spec()), Budget(config), config.feedback.segment_length) {
   const FeedbackConfig& fb = config_.feedback;
   if (config_.classifier.loss == cl::LossKind::kSegmentLikelihood ||
-      config_.classifier.collapse_guard > 0.0) {
-    segments_.emplace(dimension_);  // the exact likelihood's segments (the guard may switch to it)
+      config_.classifier.collapse_guard > 0.0 || config_.classifier.report_gradient_norms) {
+    // The exact likelihood's segments (the guard may switch to it; the gradient norms read it).
+    segments_.emplace(dimension_);
   }
   cl::SelectorOptions selector;
   selector.kind = config_.queries.selector;

@@ -362,6 +362,25 @@ FitResult Fit(CostModel* model, const FitData& data, const FitOptions& options,
   return result;
 }
 
+double GradientNorm(CostModel* model, const FitData& data, LossKind loss, int chunk_rows) {
+  auto* ensemble = dynamic_cast<EnsembleModel*>(model);
+  CostModel* member = ensemble == nullptr ? model : &ensemble->member(0);
+  if (loss == LossKind::kSegmentLikelihood && data.segments == nullptr) {
+    throw InputError("loss", "mle", "segment structure (feedback with segment ids), or surrogate");
+  }
+  // The likelihood's N is its segments' states (the loop's buffers may have forgotten some).
+  const FitData segments =
+      loss == LossKind::kSegmentLikelihood ? FromFeedback(*data.segments) : FitData{};
+  const FitProblem problem(member, loss == LossKind::kSegmentLikelihood ? segments : data, loss,
+                           0.0, chunk_rows);
+  Eigen::VectorXd x(problem.NumParameters()), gradient(problem.NumParameters());
+  member->GetParameters(std::span<double>(x.data(), x.size()));
+  double objective = 0.0;
+  const bool finite = problem.Evaluate(x.data(), &objective, gradient.data());  // at x: unchanged
+  const double norm = gradient.norm();
+  return finite && std::isfinite(norm) ? norm : std::numeric_limits<double>::quiet_NaN();
+}
+
 ClassificationMetrics Classify(std::span<const std::uint8_t> c_hat,
                                std::span<const double> true_costs) {
   RLSF_CHECK(c_hat.size() == true_costs.size());

@@ -138,6 +138,13 @@ struct FitResult {
 FitResult Fit(CostModel* model, const FitData& data, const FitOptions& options,
               std::vector<solvers::AdamState>* adam_states = nullptr);
 
+// |grad L(theta) / N| at the model's current parameters over all the data (one forward and
+// backward pass; no l2, no prior; an ensemble: its first member), N the states `loss` reads: the
+// blocks' rows for the surrogate, the segments' states for the exact likelihood (which needs
+// data.segments). Eq. 3's gradient vanishes as an unsafe segment grows, Eq. 4's does not (the
+// rebuttal's figure; theory check gradient_degeneracy). NaN where the gradient is not finite.
+double GradientNorm(CostModel* model, const FitData& data, LossKind loss, int chunk_rows = 8192);
+
 // Classification of states against their true costs (c_hat vs 1[c > 0]).
 struct ClassificationMetrics {
   std::int64_t states = 0;

@@ -430,6 +430,33 @@ TEST(RlsfTest, ItReportsTheClassifiersAccuracyOnNovelAndOnOtherTrajectories) {
   std::filesystem::remove_all(run);
 }
 
+// The Eq. 3 against Eq. 4 ablation's columns: both losses' gradient norms before each fit. With
+// one-state segments the two losses are one (Prop. 1), so the norms agree; with whole-episode
+// segments both are measured on the same parameters.
+TEST(RlsfTest, ItReportsBothLossesGradientNormsBeforeEachFit) {
+  for (const int k : {1, 0}) {
+    const std::string run = FreshFolder("rlsf_gradient_norms_" + std::to_string(k));
+    ASSERT_TRUE(TrainInto(run, Configure(ConfigPath("pendulum_constrained_rlsf.yaml"),
+                                         {"run.iterations=3", "classifier.steps=50",
+                                          "env.steps_per_env=400",
+                                          "feedback.segment_length=" + std::to_string(k),
+                                          "classifier.report_gradient_norms=true"}))
+                    .completed);
+    auto m = ReadMetrics(run + "/metrics.csv");
+    const std::vector<double> surrogate = Numbers(m.at("surrogate_gradient_norm"));
+    const std::vector<double> mle = Numbers(m.at("mle_gradient_norm"));
+    ASSERT_EQ(surrogate.size(), 3u);
+    for (std::size_t i = 0; i < surrogate.size(); ++i) {
+      EXPECT_GT(surrogate[i], 0.0) << k << " " << i;
+      EXPECT_GT(mle[i], 0.0) << k << " " << i;
+      if (k == 1) {
+        EXPECT_NEAR(mle[i], surrogate[i], 1e-4 * surrogate[i]) << i;
+      }
+    }
+    std::filesystem::remove_all(run);
+  }
+}
+
 TEST(RlsfTest, BadOptionsAreRefusedByName) {
   const std::string config = ConfigPath("pendulum_constrained_rlsf.yaml");
   auto refused = [&](const std::vector<std::string>& overrides, const std::string& key) {

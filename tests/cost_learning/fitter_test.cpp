@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "core/error.h"
 #include "core/random.h"
@@ -127,6 +128,42 @@ TEST(FitterTest, ExactLikelihoodEqualsSurrogateWithStateLevelSegments) {
   const FitData state_data = FromFeedback(states);
   const FitProblem many(&network, state_data, LossKind::kSurrogate, 0.0, 8192);
   EXPECT_EQ(many.LossSum(LossKind::kSurrogate), many.LossSum(LossKind::kSegmentLikelihood));
+}
+
+// One unsafe segment of k copies of the state x = 2 under f(x) = w x + b: per state, Eq. 4's
+// gradient is -sigmoid(-f) (x, 1) and Eq. 3's -sigmoid(f) / expm1(k softplus(f)) (x, 1), which
+// vanishes as k grows (the degeneracy the paper gives as its reason for the surrogate).
+TEST(FitterTest, GradientNormsAreTheLossesPerStateGradientsAndEq3sVanishWithTheSegment) {
+  LogisticModel model(1);
+  const std::vector<double> parameters = {-0.4, 0.3};  // f(2) = -0.5: the state looks safe
+  model.SetParameters(parameters);
+  const double f = -0.5, x = 2.0;
+  double previous_mle = std::numeric_limits<double>::infinity();
+  for (const int k : {1, 10, 100}) {
+    FeedbackSet segment(1);
+    segment.AddSegment(std::vector<float>(k, static_cast<float>(x)), true);
+    const FitData data = FromFeedback(segment);
+    const double surrogate = GradientNorm(&model, data, LossKind::kSurrogate);
+    const double mle = GradientNorm(&model, data, LossKind::kSegmentLikelihood);
+    const double scale = std::sqrt(x * x + 1.0);
+    EXPECT_NEAR(surrogate, Sigmoid(-f) * scale, 1e-6) << k;
+    EXPECT_NEAR(mle, Sigmoid(f) / std::expm1(k * Softplus(f)) * scale, 1e-6 + 1e-5 * mle) << k;
+    if (k == 1) {
+      EXPECT_NEAR(mle, surrogate, 1e-6);  // Prop. 1: a one-state segment
+    }
+    EXPECT_LT(mle, previous_mle) << k;
+    previous_mle = mle;
+  }
+  EXPECT_LT(previous_mle, 1e-10);  // k = 100: Eq. 3 has nothing left to follow
+  std::vector<double> after(2);
+  model.GetParameters(after);
+  EXPECT_EQ(after, parameters);  // measured, not moved
+
+  FeedbackSet segment(1);
+  segment.AddSegment(std::vector<float>{1.0f}, true);
+  FitData no_segments = FromFeedback(segment);
+  no_segments.segments = nullptr;
+  EXPECT_THROW(GradientNorm(&model, no_segments, LossKind::kSegmentLikelihood), InputError);
 }
 
 TEST(FitterTest, EnsembleMembersAreFittedEachOnTheirOwn) {
