@@ -184,6 +184,11 @@ const std::vector<Panel>& LearningCurvePanels() {
        "accuracy", false},
       {"non_novel_accuracy", "non_novel_accuracy",
        "Accuracy on non-novel trajectories (before the fit)", "accuracy", false},
+      // Eq. 3 against Eq. 4 (classifier.report_gradient_norms, docs/ablations.md).
+      {"surrogate_gradient_norm", "surrogate_gradient_norm",
+       "Surrogate (Eq. 4) gradient norm before the fit", "|grad L / N|", false},
+      {"mle_gradient_norm", "mle_gradient_norm",
+       "Exact likelihood (Eq. 3) gradient norm before the fit", "|grad L / N|", false},
   };
   return panels;
 }
