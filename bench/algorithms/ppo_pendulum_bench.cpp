@@ -4,12 +4,15 @@
 // RLtools: a return of about -179 in 0.68 s on one core (-march=native, OpenBLAS). Target: at
 // most 1.0 s at a return of -200 or better.
 //
-// Each run trains from scratch with its own seed (seeds 1..runs) on one thread, timed from the
-// loop's construction to the end of the last update (no files written); its final return is the
-// mean over the episodes that finished in the last iteration (what summary.json reports), and
-// separately the mean return of 20 deterministic evaluation episodes (not timed).
+// Each run trains from scratch with its own seed (seeds seed_base..seed_base + runs - 1, from 1 by
+// default) on one thread (`--set threads=N` for more), timed from the loop's construction to the
+// end of the last update (no files written); its final return is the mean over the episodes that
+// finished in the last iteration (what summary.json reports), and separately the mean return of
+// --evaluation-episodes deterministic episodes of the final policy (20 by default; not timed).
+// RLtools' example evaluates 1,000 (bench/peers/rltools_pendulum.sh sets the same).
 //
-//   build/bench/algorithms/ppo_pendulum_bench [--runs N] [--config FILE] [--set key=value ...]
+//   build/bench/algorithms/ppo_pendulum_bench [--runs N] [--seed-base S] [--evaluation-episodes E]
+//       [--config FILE] [--set key=value ...]
 // prints one JSON object: the runs, and the medians of wall time and final return.
 
 #include <algorithm>
@@ -38,27 +41,44 @@ double Median(std::vector<double> values) {
 
 int Main(int argc, char** argv) {
   int runs = 5;
+  int seed_base = 1;
+  int evaluation_episodes = 20;
   std::string config_path = std::string(RLSF_SOURCE_DIR) + "/configs/pendulum_ppo.yaml";
   std::vector<std::string> overrides;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--runs" && i + 1 < argc) {
       runs = std::stoi(argv[++i]);
+    } else if (arg == "--seed-base" && i + 1 < argc) {
+      seed_base = std::stoi(argv[++i]);
+    } else if (arg == "--evaluation-episodes" && i + 1 < argc) {
+      evaluation_episodes = std::stoi(argv[++i]);
+      if (evaluation_episodes < 1) {
+        throw rlsf::InputError("--evaluation-episodes", argv[i], "at least 1");
+      }
     } else if (arg == "--config" && i + 1 < argc) {
       config_path = argv[++i];
     } else if (arg == "--set" && i + 1 < argc) {
       overrides.push_back(argv[++i]);
     } else {
-      std::fprintf(stderr, "usage: %s [--runs N] [--config FILE] [--set key=value ...]\n", argv[0]);
+      std::fprintf(stderr,
+                   "usage: %s [--runs N] [--seed-base S] [--evaluation-episodes E] [--config FILE] "
+                   "[--set key=value ...]\n",
+                   argv[0]);
       return 2;
     }
   }
   nlohmann::json result_runs = nlohmann::json::array();
   std::vector<double> seconds, returns, evaluation_returns;
   std::int64_t env_steps = 0;
-  for (int run = 1; run <= runs; ++run) {
+  std::string threads = "1";  // the last threads=N among the overrides wins
+  for (const std::string& o : overrides) {
+    if (o.rfind("threads=", 0) == 0) threads = o.substr(8);
+  }
+  for (int run = seed_base; run < seed_base + runs; ++run) {
     rlsf::config::Source source;
     source.AddYamlFile(config_path);
+    source.AddOverride("threads=1");  // the configs say auto; a --set threads=N comes after
     for (const std::string& o : overrides) source.AddOverride(o);
     source.AddOverride("seed=" + std::to_string(run));
     const rlsf::algorithms::ConfiguredTrainer trainer = rlsf::algorithms::ConfigureTrainer(source);
@@ -75,8 +95,8 @@ int Main(int argc, char** argv) {
 
     const double final_return = last.metrics.Get("episode_return");
     env_steps = static_cast<std::int64_t>(last.metrics.Get("env_steps"));
-    const rlsf::algorithms::EvaluationResult evaluation =
-        loop->Evaluate(20, true, rlsf::DeriveSeed(static_cast<std::uint64_t>(run), "evaluation"));
+    const rlsf::algorithms::EvaluationResult evaluation = loop->Evaluate(
+        evaluation_episodes, true, rlsf::DeriveSeed(static_cast<std::uint64_t>(run), "evaluation"));
     seconds.push_back(wall);
     returns.push_back(final_return);
     evaluation_returns.push_back(evaluation.episode_return);
@@ -93,7 +113,8 @@ int Main(int argc, char** argv) {
       {"config", config_path},
       {"overrides", overrides},
       {"mlp_kernel", rlsf::MlpKernelName(rlsf::MlpKernel::kAuto)},
-      {"threads", 1},
+      {"threads", threads},
+      {"evaluation_episodes", evaluation_episodes},
       {"env_steps", env_steps},
       {"runs", result_runs},
       {"median_wall_seconds", Median(seconds)},
