@@ -6,15 +6,16 @@ ablation_segment_length.yaml, ablation_buffer.yaml; the figures of experiments/p
 read from the run folders by sweep_runs.py, so that a sweep still running counts what it has
 finished), writes
 OUT_CSV with one row a run (ablation,task,method,seed,return,violation_rate,queries,env_steps,
-learnt_over_true,novel_accuracy,non_novel_accuracy) and prints, per ablation, the Markdown table
-of return, violation rate, queries, the learnt-over-true episode cost ratio and, where the runs
-report it, the classifier's accuracy on novel and non-novel trajectories: mean +- std over the
-seeds.
+learnt_over_true,novel_accuracy,non_novel_accuracy,surrogate_gradient_norm,mle_gradient_norm) and
+prints, per ablation, the Markdown table of return, violation rate, queries, the learnt-over-true
+episode cost ratio and, where the runs report them, the classifier's accuracy on novel and
+non-novel trajectories and both losses' gradient norms: mean +- std over the seeds.
 
   return, violation_rate   the means of the last 10 iterations' episode_return and violation_rate
   queries                  the run's last cumulative count
   learnt_over_true         sum of inferred_cost over sum of true_cost, all iterations
   novel_accuracy, ...      the mean over the iterations that have one
+  *_gradient_norm          the median over the first 10 fits (classifier.report_gradient_norms)
 
 Usage: /usr/bin/python3 scripts/ablations_table.py SWEEP [SWEEP ...] OUT_CSV
   e.g. /usr/bin/python3 scripts/ablations_table.py runs/ablation_sampling \
@@ -31,7 +32,8 @@ import tempfile
 from sweep_runs import read_runs
 
 COLUMNS = ["ablation", "task", "method", "seed", "return", "violation_rate", "queries",
-           "env_steps", "learnt_over_true", "novel_accuracy", "non_novel_accuracy"]
+           "env_steps", "learnt_over_true", "novel_accuracy", "non_novel_accuracy",
+           "surrogate_gradient_norm", "mle_gradient_norm"]
 
 
 def finite_mean(values):
@@ -47,6 +49,9 @@ def add_figures(run):
     run["learnt_over_true"] = learnt / true if true > 0 else float("nan")
     run["novel_accuracy"] = finite_mean(column("novel_accuracy"))
     run["non_novel_accuracy"] = finite_mean(column("non_novel_accuracy"))
+    for name in ("surrogate_gradient_norm", "mle_gradient_norm"):
+        first = [v for v in column(name) if math.isfinite(v)][:10]
+        run[name] = statistics.median(first) if first else float("nan")
 
 
 def experiment_order(sweep):
@@ -95,11 +100,14 @@ def main():
     for ablation in dict.fromkeys(r["ablation"] for r in rows):
         mine = [r for r in rows if r["ablation"] == ablation]
         with_accuracy = any(math.isfinite(r["novel_accuracy"]) for r in mine)
+        with_gradients = any(math.isfinite(r["surrogate_gradient_norm"]) for r in mine)
         print("\n### %s\n" % ablation)
         header = ["task", "method", "seeds", "return", "violation rate (%)", "queries",
                   "learnt / true cost"]
         if with_accuracy:
             header += ["accuracy, novel", "accuracy, non-novel"]
+        if with_gradients:
+            header += ["grad norm Eq. 4, first 10 fits", "grad norm Eq. 3, first 10 fits"]
         print("| " + " | ".join(header) + " |")
         print("|" + "---|" * len(header))
         for task in dict.fromkeys(r["task"] for r in mine):
@@ -112,6 +120,9 @@ def main():
                 if with_accuracy:
                     line += [cell([r["novel_accuracy"] for r in runs]),
                              cell([r["non_novel_accuracy"] for r in runs])]
+                if with_gradients:
+                    line += [cell([r["surrogate_gradient_norm"] for r in runs]),
+                             cell([r["mle_gradient_norm"] for r in runs])]
                 print("| " + " | ".join(line) + " |")
     print("\n%d runs -> %s" % (len(rows), out_csv))
 
