@@ -6,7 +6,8 @@ ablation_segment_length.yaml, ablation_buffer.yaml; the figures of experiments/p
 read from the run folders by sweep_runs.py, so that a sweep still running counts what it has
 finished), writes
 OUT_CSV with one row a run (ablation,task,method,seed,return,violation_rate,queries,env_steps,
-learnt_over_true,novel_accuracy,non_novel_accuracy,surrogate_gradient_norm,mle_gradient_norm) and
+learnt_over_true,novel_accuracy,non_novel_accuracy,surrogate_gradient_norm,mle_gradient_norm,
+false_positive_rate,false_negative_rate) and
 prints, per ablation, the Markdown table of return, violation rate, queries, the learnt-over-true
 episode cost ratio and, where the runs report them, the classifier's accuracy on novel and
 non-novel trajectories and both losses' gradient norms: mean +- std over the seeds.
@@ -16,6 +17,8 @@ non-novel trajectories and both losses' gradient norms: mean +- std over the see
   learnt_over_true         sum of inferred_cost over sum of true_cost, all iterations
   novel_accuracy, ...      the mean over the iterations that have one
   *_gradient_norm          the median over the first 10 fits (classifier.report_gradient_norms)
+  false_*_rate             the classifier's state-level rates, the last 10 iterations' mean
+                           (in the segment-length table: the over-estimation's two sides)
 
 Usage: /usr/bin/python3 scripts/ablations_table.py SWEEP [SWEEP ...] OUT_CSV
   e.g. /usr/bin/python3 scripts/ablations_table.py runs/ablation_sampling \
@@ -33,7 +36,8 @@ from sweep_runs import read_runs
 
 COLUMNS = ["ablation", "task", "method", "seed", "return", "violation_rate", "queries",
            "env_steps", "learnt_over_true", "novel_accuracy", "non_novel_accuracy",
-           "surrogate_gradient_norm", "mle_gradient_norm"]
+           "surrogate_gradient_norm", "mle_gradient_norm", "false_positive_rate",
+           "false_negative_rate"]
 
 
 def finite_mean(values):
@@ -49,6 +53,8 @@ def add_figures(run):
     run["learnt_over_true"] = learnt / true if true > 0 else float("nan")
     run["novel_accuracy"] = finite_mean(column("novel_accuracy"))
     run["non_novel_accuracy"] = finite_mean(column("non_novel_accuracy"))
+    for name in ("false_positive_rate", "false_negative_rate"):
+        run[name] = finite_mean(column(name)[-10:])
     for name in ("surrogate_gradient_norm", "mle_gradient_norm"):
         first = [v for v in column(name) if math.isfinite(v)][:10]
         run[name] = statistics.median(first) if first else float("nan")
@@ -108,6 +114,9 @@ def main():
             header += ["accuracy, novel", "accuracy, non-novel"]
         if with_gradients:
             header += ["grad norm Eq. 4, first 10 fits", "grad norm Eq. 3, first 10 fits"]
+        with_rates = ablation == "segment_length"
+        if with_rates:
+            header += ["FP", "FN"]
         print("| " + " | ".join(header) + " |")
         print("|" + "---|" * len(header))
         for task in dict.fromkeys(r["task"] for r in mine):
@@ -123,6 +132,9 @@ def main():
                 if with_gradients:
                     line += [cell([r["surrogate_gradient_norm"] for r in runs]),
                              cell([r["mle_gradient_norm"] for r in runs])]
+                if with_rates:
+                    line += ["%.3f" % statistics.fmean(r["false_positive_rate"] for r in runs),
+                             "%.2f" % statistics.fmean(r["false_negative_rate"] for r in runs)]
                 print("| " + " | ".join(line) + " |")
     print("\n%d runs -> %s" % (len(rows), out_csv))
 
