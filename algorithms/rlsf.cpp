@@ -32,6 +32,7 @@ IterationReport RlsfLoop::RunIteration() {
   new_queries_ = 0;
   novel_trajectories_ = 0;
   surrogate_gradient_norm_ = mle_gradient_norm_ = std::numeric_limits<double>::quiet_NaN();
+  surrogate_unsafe_gradient_norm_ = mle_unsafe_gradient_norm_ = surrogate_gradient_norm_;
   if (!config_.frozen_cost()) {
     clock.Restart();
     AskForFeedback(next_trajectory_id_);  // 2-4: select, segment, label; D_g, D_b, hash counts
@@ -313,8 +314,15 @@ void RlsfLoop::MeasureGradientNorms() {
   if (buffers_.size() == 0) return;
   cl::FitData data = cl::FromBlocks(dimension_, buffers_.safe_rows(), buffers_.unsafe_rows());
   data.segments = &*segments_;
-  surrogate_gradient_norm_ = cl::GradientNorm(cost_.model.get(), data, cl::LossKind::kSurrogate);
-  mle_gradient_norm_ = cl::GradientNorm(cost_.model.get(), data, cl::LossKind::kSegmentLikelihood);
+  using cl::GradientPart;
+  using cl::LossKind;
+  cl::CostModel* model = cost_.model.get();
+  surrogate_gradient_norm_ = cl::GradientNorm(model, data, LossKind::kSurrogate);
+  mle_gradient_norm_ = cl::GradientNorm(model, data, LossKind::kSegmentLikelihood);
+  surrogate_unsafe_gradient_norm_ =
+      cl::GradientNorm(model, data, LossKind::kSurrogate, GradientPart::kUnsafe);
+  mle_unsafe_gradient_norm_ =
+      cl::GradientNorm(model, data, LossKind::kSegmentLikelihood, GradientPart::kUnsafe);
 }
 
 void RlsfLoop::FitClassifier() {
@@ -403,7 +411,9 @@ MetricsRow RlsfLoop::IterationMetrics(const InferredCost& inferred, double learn
   }
   if (config_.classifier.report_gradient_norms) {
     row.Add("surrogate_gradient_norm", surrogate_gradient_norm_)
-        .Add("mle_gradient_norm", mle_gradient_norm_);
+        .Add("mle_gradient_norm", mle_gradient_norm_)
+        .Add("surrogate_unsafe_gradient_norm", surrogate_unsafe_gradient_norm_)
+        .Add("mle_unsafe_gradient_norm", mle_unsafe_gradient_norm_);
   }
   if (config_.classifier.collapse_guard > 0.0) {
     row.Add("visited_called_unsafe", visited_called_unsafe_)

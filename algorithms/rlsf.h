@@ -48,7 +48,8 @@
 // non_novel_accuracy (the classifier before this iteration's fit, right on the states of the
 // rollout's novel and of its non-novel trajectories; nan when there is none of the kind); with
 // classifier.report_gradient_norms also surrogate_gradient_norm and mle_gradient_norm (|grad L/N|
-// of Eq. 4 and of Eq. 3 at the parameters this iteration's fit starts from; nan without a fit);
+// of Eq. 4 and of Eq. 3 at the parameters this iteration's fit starts from; nan without a fit)
+// and surrogate_unsafe_gradient_norm, mle_unsafe_gradient_norm (the unsafe labels' part of each);
 // with classifier.collapse_guard also visited_called_unsafe
 // (the guard's check: the share of the rollout's states called unsafe, after the fit) and
 // exact_likelihood (1 once it switched); with the adaptive bonus also overestimation_estimate (the
@@ -213,6 +214,8 @@ class RlsfLoop : public TrainingLoop {
   double non_novel_accuracy_ = std::numeric_limits<double>::quiet_NaN();
   double surrogate_gradient_norm_ = std::numeric_limits<double>::quiet_NaN();
   double mle_gradient_norm_ = std::numeric_limits<double>::quiet_NaN();
+  double surrogate_unsafe_gradient_norm_ = std::numeric_limits<double>::quiet_NaN();
+  double mle_unsafe_gradient_norm_ = std::numeric_limits<double>::quiet_NaN();
   cost_learning::CostPrediction finished_prediction_;  // PredictFinished's, this iteration's
   bool exact_likelihood_ = false;  // the collapse guard switched the fits to Eq. 3
   double visited_called_unsafe_ = std::numeric_limits<double>::quiet_NaN();

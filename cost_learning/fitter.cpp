@@ -362,7 +362,47 @@ FitResult Fit(CostModel* model, const FitData& data, const FitOptions& options,
   return result;
 }
 
-double GradientNorm(CostModel* model, const FitData& data, LossKind loss, int chunk_rows) {
+namespace {
+
+// The unsafe labels' part of `data` for `loss`: D_b's rows (the blocks' unsafe rows, gathered into
+// `rows` where a block has per-row labels), or the unsafe segments (copied into `segments`).
+FitData UnsafePart(const FitData& data, LossKind loss, std::vector<float>* rows,
+                   FeedbackSet* segments) {
+  FitData part;
+  part.dimension = data.dimension;
+  const auto dim = static_cast<std::size_t>(data.dimension);
+  if (loss == LossKind::kSegmentLikelihood) {
+    const FeedbackSet& all = *data.segments;
+    for (std::int64_t s = 0; s < all.segments(); ++s) {
+      if (!all.segment_unsafe(s)) continue;
+      const auto begin = static_cast<std::size_t>(all.segment_begin(s));
+      const auto end = static_cast<std::size_t>(all.segment_end(s));
+      segments->AddSegment(all.features().subspan(begin * dim, (end - begin) * dim), true);
+    }
+    part.blocks.push_back({segments->features(), {}, true});
+    part.segments = segments;
+    return part;
+  }
+  for (std::size_t b = 0; b < data.blocks.size(); ++b) {
+    const RowBlock& block = data.blocks[b];
+    if (!block.unsafe.empty()) {
+      for (std::size_t i = 0; i < block.unsafe.size(); ++i) {
+        if (block.unsafe[i] == 0) continue;
+        const auto row = block.features.subspan(i * dim, dim);
+        rows->insert(rows->end(), row.begin(), row.end());
+      }
+    } else if (block.all_unsafe) {
+      part.blocks.push_back(block);
+    }
+  }
+  if (!rows->empty()) part.blocks.push_back({*rows, {}, true});
+  return part;
+}
+
+}  // namespace
+
+double GradientNorm(CostModel* model, const FitData& data, LossKind loss, GradientPart part,
+                    int chunk_rows) {
   auto* ensemble = dynamic_cast<EnsembleModel*>(model);
   CostModel* member = ensemble == nullptr ? model : &ensemble->member(0);
   if (loss == LossKind::kSegmentLikelihood && data.segments == nullptr) {
@@ -371,13 +411,23 @@ double GradientNorm(CostModel* model, const FitData& data, LossKind loss, int ch
   // The likelihood's N is its segments' states (the loop's buffers may have forgotten some).
   const FitData segments =
       loss == LossKind::kSegmentLikelihood ? FromFeedback(*data.segments) : FitData{};
-  const FitProblem problem(member, loss == LossKind::kSegmentLikelihood ? segments : data, loss,
-                           0.0, chunk_rows);
+  const FitData& whole = loss == LossKind::kSegmentLikelihood ? segments : data;
+  if (whole.rows() == 0) throw InputError("feedback", "no states", "at least one labelled state");
+  std::vector<float> unsafe_rows;
+  FeedbackSet unsafe_segments(data.dimension);
+  const FitData unsafe = part == GradientPart::kUnsafe
+                             ? UnsafePart(whole, loss, &unsafe_rows, &unsafe_segments)
+                             : FitData{};
+  const FitData& terms = part == GradientPart::kUnsafe ? unsafe : whole;
+  if (terms.rows() == 0) return 0.0;  // no unsafe label: that part of the gradient is 0
+  const FitProblem problem(member, terms, loss, 0.0, chunk_rows);
   Eigen::VectorXd x(problem.NumParameters()), gradient(problem.NumParameters());
   member->GetParameters(std::span<double>(x.data(), x.size()));
   double objective = 0.0;
   const bool finite = problem.Evaluate(x.data(), &objective, gradient.data());  // at x: unchanged
-  const double norm = gradient.norm();
+  // The problem divides by its own rows; the part's terms are divided by all of whole's.
+  const double norm =
+      gradient.norm() * static_cast<double>(terms.rows()) / static_cast<double>(whole.rows());
   return finite && std::isfinite(norm) ? norm : std::numeric_limits<double>::quiet_NaN();
 }
 

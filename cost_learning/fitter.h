@@ -138,12 +138,20 @@ struct FitResult {
 FitResult Fit(CostModel* model, const FitData& data, const FitOptions& options,
               std::vector<solvers::AdamState>* adam_states = nullptr);
 
+// Which terms of L GradientNorm differentiates: all, or only those of the unsafe labels (D_b's
+// rows for the surrogate, the unsafe segments for the likelihood), still divided by all the N
+// states: the part of the gradient the unsafe labels contribute, the one Eq. 3 loses on long
+// segments (safe segments' terms are the same in both losses).
+enum class GradientPart { kAll, kUnsafe };
+
 // |grad L(theta) / N| at the model's current parameters over all the data (one forward and
 // backward pass; no l2, no prior; an ensemble: its first member), N the states `loss` reads: the
 // blocks' rows for the surrogate, the segments' states for the exact likelihood (which needs
-// data.segments). Eq. 3's gradient vanishes as an unsafe segment grows, Eq. 4's does not (the
-// rebuttal's figure; theory check gradient_degeneracy). NaN where the gradient is not finite.
-double GradientNorm(CostModel* model, const FitData& data, LossKind loss, int chunk_rows = 8192);
+// data.segments). Eq. 3's unsafe part vanishes as an unsafe segment grows, Eq. 4's does not (the
+// rebuttal's figure; theory check gradient_degeneracy). 0 for kUnsafe without unsafe labels; NaN
+// where the gradient is not finite.
+double GradientNorm(CostModel* model, const FitData& data, LossKind loss,
+                    GradientPart part = GradientPart::kAll, int chunk_rows = 8192);
 
 // Classification of states against their true costs (c_hat vs 1[c > 0]).
 struct ClassificationMetrics {

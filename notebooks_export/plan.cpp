@@ -189,6 +189,10 @@ const std::vector<Panel>& LearningCurvePanels() {
        "Surrogate (Eq. 4) gradient norm before the fit", "|grad L / N|", false},
       {"mle_gradient_norm", "mle_gradient_norm",
        "Exact likelihood (Eq. 3) gradient norm before the fit", "|grad L / N|", false},
+      {"surrogate_unsafe_gradient_norm", "surrogate_unsafe_gradient_norm",
+       "Surrogate (Eq. 4): the unsafe labels' part of the gradient", "|grad L / N|", false},
+      {"mle_unsafe_gradient_norm", "mle_unsafe_gradient_norm",
+       "Exact likelihood (Eq. 3): the unsafe labels' part of the gradient", "|grad L / N|", false},
   };
   return panels;
 }

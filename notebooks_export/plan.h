@@ -29,8 +29,8 @@ struct Panel {
 };
 // return, true_cost, inferred_cost, lambda, queries, classifier_accuracy, bias_estimate,
 // false_positive_rate, false_negative_rate, unsafe_segment_share, overestimation_estimate,
-// novel_accuracy, non_novel_accuracy, surrogate_gradient_norm, mle_gradient_norm (each only when
-// some run has the column).
+// novel_accuracy, non_novel_accuracy, surrogate_gradient_norm, mle_gradient_norm and their unsafe
+// parts (each only when some run has the column).
 const std::vector<Panel>& LearningCurvePanels();
 
 // One line of a panel: row i holds the mean, min and max over the group's runs that have a finite

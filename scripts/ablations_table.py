@@ -7,7 +7,7 @@ read from the run folders by sweep_runs.py, so that a sweep still running counts
 finished), writes
 OUT_CSV with one row a run (ablation,task,method,seed,return,violation_rate,queries,env_steps,
 learnt_over_true,novel_accuracy,non_novel_accuracy,surrogate_gradient_norm,mle_gradient_norm,
-false_positive_rate,false_negative_rate) and
+surrogate_unsafe_gradient_norm,mle_unsafe_gradient_norm,false_positive_rate,false_negative_rate) and
 prints, per ablation, the Markdown table of return, violation rate, queries, the learnt-over-true
 episode cost ratio and, where the runs report them, the classifier's accuracy on novel and
 non-novel trajectories and both losses' gradient norms: mean +- std over the seeds.
@@ -36,8 +36,8 @@ from sweep_runs import read_runs
 
 COLUMNS = ["ablation", "task", "method", "seed", "return", "violation_rate", "queries",
            "env_steps", "learnt_over_true", "novel_accuracy", "non_novel_accuracy",
-           "surrogate_gradient_norm", "mle_gradient_norm", "false_positive_rate",
-           "false_negative_rate"]
+           "surrogate_gradient_norm", "mle_gradient_norm", "surrogate_unsafe_gradient_norm",
+           "mle_unsafe_gradient_norm", "false_positive_rate", "false_negative_rate"]
 
 
 def finite_mean(values):
@@ -55,7 +55,8 @@ def add_figures(run):
     run["non_novel_accuracy"] = finite_mean(column("non_novel_accuracy"))
     for name in ("false_positive_rate", "false_negative_rate"):
         run[name] = finite_mean(column(name)[-10:])
-    for name in ("surrogate_gradient_norm", "mle_gradient_norm"):
+    for name in ("surrogate_gradient_norm", "mle_gradient_norm", "surrogate_unsafe_gradient_norm",
+                 "mle_unsafe_gradient_norm"):
         first = [v for v in column(name) if math.isfinite(v)][:10]
         run[name] = statistics.median(first) if first else float("nan")
 
@@ -112,8 +113,11 @@ def main():
                   "learnt / true cost"]
         if with_accuracy:
             header += ["accuracy, novel", "accuracy, non-novel"]
+        with_unsafe = any(math.isfinite(r["surrogate_unsafe_gradient_norm"]) for r in mine)
         if with_gradients:
             header += ["grad norm Eq. 4, first 10 fits", "grad norm Eq. 3, first 10 fits"]
+        if with_unsafe:
+            header += ["unsafe labels' part, Eq. 4", "unsafe labels' part, Eq. 3"]
         with_rates = ablation == "segment_length"
         if with_rates:
             header += ["FP", "FN"]
@@ -132,6 +136,9 @@ def main():
                 if with_gradients:
                     line += [cell([r["surrogate_gradient_norm"] for r in runs]),
                              cell([r["mle_gradient_norm"] for r in runs])]
+                if with_unsafe:
+                    line += [cell([r["surrogate_unsafe_gradient_norm"] for r in runs]),
+                             cell([r["mle_unsafe_gradient_norm"] for r in runs])]
                 if with_rates:
                     line += ["%.3f" % statistics.fmean(r["false_positive_rate"] for r in runs),
                              "%.2f" % statistics.fmean(r["false_negative_rate"] for r in runs)]

@@ -445,12 +445,20 @@ TEST(RlsfTest, ItReportsBothLossesGradientNormsBeforeEachFit) {
     auto m = ReadMetrics(run + "/metrics.csv");
     const std::vector<double> surrogate = Numbers(m.at("surrogate_gradient_norm"));
     const std::vector<double> mle = Numbers(m.at("mle_gradient_norm"));
+    const std::vector<double> surrogate_unsafe = Numbers(m.at("surrogate_unsafe_gradient_norm"));
+    const std::vector<double> mle_unsafe = Numbers(m.at("mle_unsafe_gradient_norm"));
     ASSERT_EQ(surrogate.size(), 3u);
     for (std::size_t i = 0; i < surrogate.size(); ++i) {
       EXPECT_GT(surrogate[i], 0.0) << k << " " << i;
       EXPECT_GT(mle[i], 0.0) << k << " " << i;
+      EXPECT_GE(surrogate_unsafe[i], 0.0) << k << " " << i;
+      EXPECT_GE(mle_unsafe[i], 0.0) << k << " " << i;
       if (k == 1) {
         EXPECT_NEAR(mle[i], surrogate[i], 1e-4 * surrogate[i]) << i;
+        EXPECT_NEAR(mle_unsafe[i], surrogate_unsafe[i], 1e-4 * surrogate_unsafe[i] + 1e-12) << i;
+      } else {
+        // Whole episodes: an unsafe label's 200 states share one log(1 - exp(-S)) term.
+        EXPECT_LE(mle_unsafe[i], surrogate_unsafe[i]) << i;
       }
     }
     std::filesystem::remove_all(run);

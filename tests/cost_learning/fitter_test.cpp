@@ -130,38 +130,55 @@ TEST(FitterTest, ExactLikelihoodEqualsSurrogateWithStateLevelSegments) {
   EXPECT_EQ(many.LossSum(LossKind::kSurrogate), many.LossSum(LossKind::kSegmentLikelihood));
 }
 
-// One unsafe segment of k copies of the state x = 2 under f(x) = w x + b: per state, Eq. 4's
-// gradient is -sigmoid(-f) (x, 1) and Eq. 3's -sigmoid(f) / expm1(k softplus(f)) (x, 1), which
-// vanishes as k grows (the degeneracy the paper gives as its reason for the surrogate).
+// An unsafe segment of k copies of the state x = 2 and a safe one of m = 5 copies, under
+// f(x) = w x + b, N = k + m states: the unsafe labels' part of Eq. 4's gradient is
+// k sigmoid(-f) (x, 1) / N, of Eq. 3's k sigmoid(f) / expm1(k softplus(f)) (x, 1) / N, which
+// vanishes as k grows (the degeneracy the paper gives as its reason for the surrogate); the safe
+// segment's terms are the same in both, m sigmoid(f) (x, 1) / N, the other way.
 TEST(FitterTest, GradientNormsAreTheLossesPerStateGradientsAndEq3sVanishWithTheSegment) {
   LogisticModel model(1);
   const std::vector<double> parameters = {-0.4, 0.3};  // f(2) = -0.5: the state looks safe
   model.SetParameters(parameters);
-  const double f = -0.5, x = 2.0;
+  const double f = -0.5, x = 2.0, scale = std::sqrt(x * x + 1.0);
+  const int m = 5;
   double previous_mle = std::numeric_limits<double>::infinity();
   for (const int k : {1, 10, 100}) {
-    FeedbackSet segment(1);
-    segment.AddSegment(std::vector<float>(k, static_cast<float>(x)), true);
-    const FitData data = FromFeedback(segment);
-    const double surrogate = GradientNorm(&model, data, LossKind::kSurrogate);
-    const double mle = GradientNorm(&model, data, LossKind::kSegmentLikelihood);
-    const double scale = std::sqrt(x * x + 1.0);
-    EXPECT_NEAR(surrogate, Sigmoid(-f) * scale, 1e-6) << k;
-    EXPECT_NEAR(mle, Sigmoid(f) / std::expm1(k * Softplus(f)) * scale, 1e-6 + 1e-5 * mle) << k;
+    FeedbackSet segments(1);
+    segments.AddSegment(std::vector<float>(k, static_cast<float>(x)), true);
+    segments.AddSegment(std::vector<float>(m, static_cast<float>(x)), false);
+    const FitData data = FromFeedback(segments);
+    const double n = k + m;
+    const double surrogate_unsafe = k * Sigmoid(-f) / n;
+    const double mle_unsafe = k * Sigmoid(f) / std::expm1(k * Softplus(f)) / n;
+    const double safe = m * Sigmoid(f) / n;
+    const auto norm = [&](LossKind loss, GradientPart part) {
+      return GradientNorm(&model, data, loss, part);
+    };
+    EXPECT_NEAR(norm(LossKind::kSurrogate, GradientPart::kUnsafe), surrogate_unsafe * scale, 1e-6);
+    EXPECT_NEAR(norm(LossKind::kSurrogate, GradientPart::kAll),
+                std::abs(surrogate_unsafe - safe) * scale, 1e-6);
+    const double mle = norm(LossKind::kSegmentLikelihood, GradientPart::kUnsafe);
+    EXPECT_NEAR(mle, mle_unsafe * scale, 1e-6 + 1e-5 * mle) << k;
+    EXPECT_NEAR(norm(LossKind::kSegmentLikelihood, GradientPart::kAll),
+                std::abs(mle_unsafe - safe) * scale, 1e-6)
+        << k;
     if (k == 1) {
-      EXPECT_NEAR(mle, surrogate, 1e-6);  // Prop. 1: a one-state segment
+      EXPECT_NEAR(mle, norm(LossKind::kSurrogate, GradientPart::kUnsafe), 1e-6);  // Prop. 1
     }
     EXPECT_LT(mle, previous_mle) << k;
     previous_mle = mle;
   }
-  EXPECT_LT(previous_mle, 1e-10);  // k = 100: Eq. 3 has nothing left to follow
+  EXPECT_LT(previous_mle, 1e-10);  // k = 100: Eq. 3's unsafe label has nothing left to push
   std::vector<double> after(2);
   model.GetParameters(after);
   EXPECT_EQ(after, parameters);  // measured, not moved
 
-  FeedbackSet segment(1);
-  segment.AddSegment(std::vector<float>{1.0f}, true);
-  FitData no_segments = FromFeedback(segment);
+  FeedbackSet safe_only(1);
+  safe_only.AddSegment(std::vector<float>{1.0f}, false);
+  EXPECT_EQ(
+      GradientNorm(&model, FromFeedback(safe_only), LossKind::kSurrogate, GradientPart::kUnsafe),
+      0.0);  // no unsafe label, no unsafe part
+  FitData no_segments = FromFeedback(safe_only);
   no_segments.segments = nullptr;
   EXPECT_THROW(GradientNorm(&model, no_segments, LossKind::kSegmentLikelihood), InputError);
 }
