@@ -3,8 +3,7 @@
 # random policy on point_goal_box2d, car_goal_box2d, point_push_box2d and car_push_box2d, each on
 # its MuJoCo task's tuned PPO-Lagrangian config (configs/<task>_ppo_lag.yaml: the same networks,
 # update, multiplier, cost limit and 800,000 env steps; only env.name differs). The MuJoCo rows are
-# the paper table's (docs/results/paper_table.csv, methods ppo_lag and random). 1 seed (the
-# Box2D runs are a stand-in's check, not a result of their own; a 3-seed run: --seeds 3).
+# the paper table's (docs/results/paper_table.csv, methods ppo_lag and random). 3 seeds.
 #   build/rlsf sweep --config configs/sweeps/box2d_vs_mujoco.yaml --jobs 2 --out runs/box2d_vs_mujoco
 sweep:
   experiments:
@@ -28,6 +27,6 @@ sweep:
     - {name: car_push_box2d/random, config: ../car_push_ppo_lag.yaml,
        set: ['env.name=car_push_box2d', 'algorithm=random', 'run.iterations=10'],
        labels: {task: car_push_box2d, method: random}}
-  seeds: 1
+  seeds: 3
   set: [run.checkpoint_every_iterations=10]
   table: paper  # paper_table.csv: task (the *_box2d names), method (ppo_lag, random), seed, ...
