@@ -10,6 +10,7 @@ find_path(RLSF_POLICY_OPENBLAS_INCLUDE_DIR cblas.h
 
 add_executable(policy_bench policy_bench.cpp)
 target_link_libraries(policy_bench PRIVATE rlsf_policy rlsf_warnings nlohmann_json::nlohmann_json)
+target_include_directories(policy_bench PRIVATE ${PROJECT_SOURCE_DIR})  # bench/common/machine_peak.h
 if(RLSF_POLICY_OPENBLAS_LIBRARY AND RLSF_POLICY_OPENBLAS_INCLUDE_DIR)
   target_compile_definitions(policy_bench PRIVATE RLSF_BENCH_OPENBLAS=1)
   target_include_directories(policy_bench SYSTEM PRIVATE ${RLSF_POLICY_OPENBLAS_INCLUDE_DIR})

@@ -37,6 +37,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench/common/machine_peak.h"
 #include "core/mlp.h"
 #include "core/random.h"
 #include "core/timer.h"
@@ -465,7 +466,15 @@ int main(int argc, char** argv) {
   if (wanted("latency")) result["latency"] = Latency();
   if (wanted("drivers")) result["drivers"] = Drivers(options);
   if (options.only.count("forms")) result["forms"] = Forms(options);
-  if (wanted("update")) result["update"] = ReferenceUpdate(options);
+  if (wanted("update")) {
+    result["update"] = ReferenceUpdate(options);
+    // The FMA ceiling on 1 and 2 threads, measured right after the update in the same run: the
+    // update's rate as a share of the 2-thread ceiling (issue 25: at least 60%).
+    const double one = rlsf::bench::FmaCeilingGflops(1), two = rlsf::bench::FmaCeilingGflops(2);
+    result["fma_ceiling_gflops"] = {{"1_thread", one}, {"2_threads", two}};
+    result["update"]["share_of_2thread_fma_ceiling"] =
+        result["update"]["overall_gflops"].get<double>() / two;
+  }
   std::cout << result.dump(2) << std::endl;
   return 0;
 }
