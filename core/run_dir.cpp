@@ -193,7 +193,23 @@ void MetricsLog::Append(const MetricsRow& row) {
     for (std::size_t i = 0; i < columns_.size(); ++i) header += (i ? "," : "") + columns_[i];
     out_ << header << '\n';
   }
-  RLSF_CHECK(row.names() == columns_) << path_ << ": a metrics row with other columns";
+  if (row.names() != columns_) {
+    // A run resumed by another version of rlsf whose metrics differ (or a programming error):
+    // refused before anything is written, naming what differs.
+    const auto missing_from = [](const std::vector<std::string>& names,
+                                 const std::vector<std::string>& in) {
+      std::vector<std::string> out;
+      for (const std::string& n : names) {
+        if (std::find(in.begin(), in.end(), n) == in.end()) out.push_back(n);
+      }
+      return out.empty() ? std::string("none") : JoinNames(out);
+    };
+    throw InputError(
+        path_, "columns this version does not write: " + missing_from(columns_, row.names()),
+        "the columns of this version's rows (new here: " + missing_from(row.names(), columns_) +
+            "): a run started by another version of rlsf is resumed by that version, "
+            "or run again from the start");
+  }
   std::string line;
   for (std::size_t i = 0; i < row.values().size(); ++i) {
     if (i) line += ',';

@@ -117,6 +117,21 @@ TEST(MetricsLogTest, AppendsRowsAndResumesAfterTheCheckpointRows) {
   EXPECT_EQ(ReadTextFile(path), "iteration,value,nan\n1,0.1,nan\n2,0.2,nan\n3,-1.5,1e+300\n");
   EXPECT_THROW(MetricsLog::Resume(path, 9), InputError);
   EXPECT_THROW(MetricsLog::Create(path), InputError);
+  {
+    // A run resumed by a version whose rows have other columns: refused, naming them, and the
+    // file keeps its rows.
+    MetricsLog log = MetricsLog::Resume(path, 3);
+    try {
+      log.Append(MetricsRow().Add("iteration", 4).Add("value", 0.0).Add("gradient", 1.0));
+      ADD_FAILURE() << "a row with other columns was accepted";
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(path), std::string::npos) << what;
+      EXPECT_NE(what.find("does not write: nan"), std::string::npos) << what;
+      EXPECT_NE(what.find("new here: gradient"), std::string::npos) << what;
+    }
+  }
+  EXPECT_EQ(ReadTextFile(path), "iteration,value,nan\n1,0.1,nan\n2,0.2,nan\n3,-1.5,1e+300\n");
   fs::remove(path);
 }
 
