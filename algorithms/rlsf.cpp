@@ -31,8 +31,7 @@ IterationReport RlsfLoop::RunIteration() {
 
   new_queries_ = 0;
   novel_trajectories_ = 0;
-  surrogate_gradient_norm_ = mle_gradient_norm_ = std::numeric_limits<double>::quiet_NaN();
-  surrogate_unsafe_gradient_norm_ = mle_unsafe_gradient_norm_ = surrogate_gradient_norm_;
+  gradient_norms_ = {};
   if (!config_.frozen_cost()) {
     clock.Restart();
     AskForFeedback(next_trajectory_id_);  // 2-4: select, segment, label; D_g, D_b, hash counts
@@ -309,27 +308,31 @@ double RlsfLoop::LearnerLimit() const {
   return overestimation_->LearnerLimit(c.cost_limit, c.learner_limit_offset);
 }
 
+cl::FitData RlsfLoop::BufferFitData() const {
+  cl::FitData data = cl::FromBlocks(dimension_, buffers_.safe_rows(), buffers_.unsafe_rows());
+  if (segments_) data.segments = &*segments_;
+  return data;
+}
+
 // Both losses' gradients at the parameters this iteration's fit starts from, on the data it fits.
 void RlsfLoop::MeasureGradientNorms() {
   if (buffers_.size() == 0) return;
-  cl::FitData data = cl::FromBlocks(dimension_, buffers_.safe_rows(), buffers_.unsafe_rows());
-  data.segments = &*segments_;
+  const cl::FitData data = BufferFitData();  // with the segments: report_gradient_norms keeps them
   using cl::GradientPart;
   using cl::LossKind;
   cl::CostModel* model = cost_.model.get();
-  surrogate_gradient_norm_ = cl::GradientNorm(model, data, LossKind::kSurrogate);
-  mle_gradient_norm_ = cl::GradientNorm(model, data, LossKind::kSegmentLikelihood);
-  surrogate_unsafe_gradient_norm_ =
+  gradient_norms_.surrogate = cl::GradientNorm(model, data, LossKind::kSurrogate);
+  gradient_norms_.mle = cl::GradientNorm(model, data, LossKind::kSegmentLikelihood);
+  gradient_norms_.surrogate_unsafe =
       cl::GradientNorm(model, data, LossKind::kSurrogate, GradientPart::kUnsafe);
-  mle_unsafe_gradient_norm_ =
+  gradient_norms_.mle_unsafe =
       cl::GradientNorm(model, data, LossKind::kSegmentLikelihood, GradientPart::kUnsafe);
 }
 
 void RlsfLoop::FitClassifier() {
   if (buffers_.size() == 0) return;
   const ClassifierConfig& c = config_.classifier;
-  cl::FitData data = cl::FromBlocks(dimension_, buffers_.safe_rows(), buffers_.unsafe_rows());
-  if (segments_) data.segments = &*segments_;
+  const cl::FitData data = BufferFitData();
   cl::FitOptions options = cl::ReferenceFitOptions(c.solver);
   options.loss = exact_likelihood_ ? cl::LossKind::kSegmentLikelihood : c.loss;
   options.l2 = c.l2;
@@ -410,10 +413,11 @@ MetricsRow RlsfLoop::IterationMetrics(const InferredCost& inferred, double learn
     row.Add("novel_accuracy", novel_accuracy_).Add("non_novel_accuracy", non_novel_accuracy_);
   }
   if (config_.classifier.report_gradient_norms) {
-    row.Add("surrogate_gradient_norm", surrogate_gradient_norm_)
-        .Add("mle_gradient_norm", mle_gradient_norm_)
-        .Add("surrogate_unsafe_gradient_norm", surrogate_unsafe_gradient_norm_)
-        .Add("mle_unsafe_gradient_norm", mle_unsafe_gradient_norm_);
+    const GradientNorms& g = gradient_norms_;
+    row.Add("surrogate_gradient_norm", g.surrogate)
+        .Add("mle_gradient_norm", g.mle)
+        .Add("surrogate_unsafe_gradient_norm", g.surrogate_unsafe)
+        .Add("mle_unsafe_gradient_norm", g.mle_unsafe);
   }
   if (config_.classifier.collapse_guard > 0.0) {
     row.Add("visited_called_unsafe", visited_called_unsafe_)

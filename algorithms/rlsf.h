@@ -154,6 +154,8 @@ class RlsfLoop : public TrainingLoop {
                   std::span<const envs::Transition> transitions);
   void AskForFeedback(std::int64_t first_trajectory_id);
   void FitClassifier();
+  // D_g and D_b as the fits read them, with the segments where the loop keeps them.
+  cost_learning::FitData BufferFitData() const;
   void EstimateOverestimation();      // the adaptive bonus, after the fit
   void EstimateRolloutBias(int due);  // its form rollout
   cost_learning::SegmentLabels AskStates(std::span<const cost_learning::SegmentQuery> states);
@@ -212,10 +214,14 @@ class RlsfLoop : public TrainingLoop {
   // queries.report_novel_accuracy: this iteration's, before the fit (NaN: no such trajectory).
   double novel_accuracy_ = std::numeric_limits<double>::quiet_NaN();
   double non_novel_accuracy_ = std::numeric_limits<double>::quiet_NaN();
-  double surrogate_gradient_norm_ = std::numeric_limits<double>::quiet_NaN();
-  double mle_gradient_norm_ = std::numeric_limits<double>::quiet_NaN();
-  double surrogate_unsafe_gradient_norm_ = std::numeric_limits<double>::quiet_NaN();
-  double mle_unsafe_gradient_norm_ = std::numeric_limits<double>::quiet_NaN();
+  // classifier.report_gradient_norms: before this iteration's fit (NaN without one).
+  struct GradientNorms {
+    double surrogate = std::numeric_limits<double>::quiet_NaN();
+    double mle = std::numeric_limits<double>::quiet_NaN();
+    double surrogate_unsafe = std::numeric_limits<double>::quiet_NaN();
+    double mle_unsafe = std::numeric_limits<double>::quiet_NaN();
+  };
+  GradientNorms gradient_norms_;
   cost_learning::CostPrediction finished_prediction_;  // PredictFinished's, this iteration's
   bool exact_likelihood_ = false;  // the collapse guard switched the fits to Eq. 3
   double visited_called_unsafe_ = std::numeric_limits<double>::quiet_NaN();

@@ -25,6 +25,7 @@
 
 #include "algorithms/trainers.h"
 #include "algorithms/training.h"
+#include "bench/common/bench_util.h"
 #include "core/config.h"
 #include "core/error.h"
 #include "core/mlp.h"
@@ -33,11 +34,7 @@
 
 namespace {
 
-double Median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  const std::size_t n = values.size();
-  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
+using rlsf::bench::Median;
 
 int Main(int argc, char** argv) {
   int runs = 5;
