@@ -14,9 +14,15 @@ fixed_delta_best, the other deltas under their own names) and prints the Markdow
 normalised return, violation rate, queries and wall time, mean ± std over the seeds, with the
 issue's target for each remedy.
 
-Usage: python3 scripts/overestimation_table.py SWEEP [SWEEP ...] OUT_CSV
+With --reference REF_SWEEP (a paper-table folder), the plain RLSF, PPO-Lagrangian and random
+runs of REF_SWEEP's tasks that the other sweeps also hold are read from it (the same configs and
+seeds: configs/sweeps/overestimation_paper.yaml leaves them to the paper table).
+
+Usage: python3 scripts/overestimation_table.py [--reference REF_SWEEP] SWEEP [SWEEP ...] OUT_CSV
   e.g. python3 scripts/overestimation_table.py runs/overestimation runs/overestimation_remedies \
          runs/overestimation_more docs/results/overestimation.csv
+       python3 scripts/overestimation_table.py --reference runs/paper_table \
+         runs/overestimation_paper docs/results/overestimation_paper.csv
 """
 import csv
 import math
@@ -47,9 +53,15 @@ def figure(value, digits=3):
 
 
 def main(argv):
-    if len(argv) < 3:
+    args = argv[1:]
+    reference = None
+    if args[:1] == ["--reference"]:
+        if len(args) < 2:
+            sys.exit("--reference needs a sweep folder\n" + __doc__)
+        reference, args = args[1], args[2:]
+    if len(args) < 2:
         sys.exit(__doc__)
-    sweeps, out_csv = argv[1:-1], argv[-1]
+    sweeps, out_csv = args[:-1], args[-1]
     runs = []
     for sweep in sweeps:
         found = read_runs(sweep)
@@ -58,6 +70,16 @@ def main(argv):
         runs.extend(found)
     if not runs:
         sys.exit("no finished run in " + ", ".join(sweeps))
+    if reference is not None:
+        tasks_here = {r["task"] for r in runs}
+        held = {(r["task"], r["method"]) for r in runs}
+        found = [r for r in read_runs(reference)
+                 if r["task"] in tasks_here and r["method"] in ("rlsf", "ppo_lag", "random")
+                 and (r["task"], r["method"]) not in held]
+        if not found:
+            sys.exit(f"--reference {reference}: no finished rlsf, ppo_lag or random run of "
+                     + ", ".join(sorted(tasks_here)))
+        runs.extend(found)
     for r in runs:
         for key in ("return", "violation_rate", "queries", "env_steps", "wall_seconds"):
             r[key] = float(r[key])
