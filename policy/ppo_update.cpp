@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <future>
 #include <istream>
 #include <numeric>
 #include <ostream>
@@ -125,6 +126,9 @@ struct PpoLagrangianUpdater::Scratch {
   explicit Scratch(int threads) : workspace(MlpWorkspace::Options{threads, MlpKernel::kAuto}) {}
   PolicyWorkspace workspace;
   std::vector<float> cost_values;
+  // The two critics' own workspaces on half the threads each, for fitting them at the same time;
+  // made on the first update that does.
+  std::unique_ptr<MlpWorkspace> value_half, cost_half;
 };
 
 PpoLagrangianUpdater::PpoLagrangianUpdater(const UpdateOptions& options, std::uint64_t seed)
@@ -259,20 +263,42 @@ UpdateReport PpoLagrangianUpdater::Update(const UpdateBatch& input, const Update
   report.lambda = use_cost ? context.lambda : 0.0;
   PolicyWorkspace& workspace = scratch_->workspace;
 
-  // Critics first (the reference's order); they do not depend on the actor's update.
+  // Critics first (the reference's order); they do not depend on the actor's update, nor on each
+  // other. With 2 threads or more and Adam, the two critics are fitted at the same time, each on
+  // half the threads: two independent problems of the same size scale better than each small
+  // minibatch split in two (point_circle's 500 rows). A fit's arithmetic does not depend on its
+  // thread count (fixed blocks), so the result is the same to the bit. Adam only: another
+  // backend may keep state that two fits at once would share.
   const Stopwatch critic_watch;
-  const CriticFit value_fit =
-      FitCritic(options_, critic, batch, batch.reward_returns, DeriveSeed(seed_, "critic"),
-                &critic_state_, &workspace.mlp, "value loss", nullptr);
+  const int threads = workspace.mlp.num_threads();
+  const bool concurrent =
+      cost_critic != nullptr && threads >= 2 && options_.critic_solver == "adam";
+  if (concurrent && scratch_->value_half == nullptr) {
+    scratch_->value_half =
+        std::make_unique<MlpWorkspace>(MlpWorkspace::Options{threads / 2, MlpKernel::kAuto});
+    scratch_->cost_half = std::make_unique<MlpWorkspace>(
+        MlpWorkspace::Options{threads - threads / 2, MlpKernel::kAuto});
+  }
+  scratch_->cost_values.clear();
+  auto fit_cost = [&](MlpWorkspace* mlp) {
+    return FitCritic(options_, cost_critic, batch, batch.cost_returns,
+                     DeriveSeed(seed_, "cost_critic"), &cost_critic_state_, mlp, "cost value loss",
+                     &scratch_->cost_values);
+  };
+  // The future's destructor waits for the fit, so nothing outlives this scope, also on a throw.
+  std::future<CriticFit> cost_future;
+  if (concurrent) {
+    cost_future = std::async(std::launch::async, fit_cost, scratch_->cost_half.get());
+  }
+  const CriticFit value_fit = FitCritic(
+      options_, critic, batch, batch.reward_returns, DeriveSeed(seed_, "critic"), &critic_state_,
+      concurrent ? scratch_->value_half.get() : &workspace.mlp, "value loss", nullptr);
   report.value_loss_before = value_fit.before;
   report.value_loss_after = value_fit.after;
   report.critic_steps = value_fit.steps;
   report.critic_summary = value_fit.summary;
-  scratch_->cost_values.clear();
   if (cost_critic != nullptr) {
-    const CriticFit cost_fit = FitCritic(options_, cost_critic, batch, batch.cost_returns,
-                                         DeriveSeed(seed_, "cost_critic"), &cost_critic_state_,
-                                         &workspace.mlp, "cost value loss", &scratch_->cost_values);
+    const CriticFit cost_fit = concurrent ? cost_future.get() : fit_cost(&workspace.mlp);
     report.cost_value_loss_before = cost_fit.before;
     report.cost_value_loss_after = cost_fit.after;
     report.cost_critic_steps = cost_fit.steps;
