@@ -268,7 +268,8 @@ UpdateReport PpoLagrangianUpdater::Update(const UpdateBatch& input, const Update
   // half the threads: two independent problems of the same size scale better than each small
   // minibatch split in two (point_circle's 500 rows). A fit's arithmetic does not depend on its
   // thread count (fixed blocks), so the result is the same to the bit. Adam only: another
-  // backend may keep state that two fits at once would share.
+  // backend may keep state that two fits at once would share. The price: each critic's own
+  // activations (value_half, cost_half) beside the actor's workspace.
   const Stopwatch critic_watch;
   const int threads = workspace.mlp.num_threads();
   const bool concurrent =
