@@ -15,23 +15,24 @@
 #     --out runs/overestimation_paper
 #   python3 scripts/overestimation_table.py --reference runs/paper_table runs/overestimation_paper \
 #     docs/results/overestimation_paper.csv
+# The remedy's settings are written once (&remedy) and named by every task's cell (*remedy).
 sweep:
   experiments:
-    - {name: half_cheetah_velocity/adaptive_rollout_guard, config: ../half_cheetah_velocity_rlsf.yaml, set: ['constraint.adaptive_bonus.query_share=0.05', 'constraint.adaptive_bonus.form=rollout', 'classifier.collapse_guard=0.9'],
+    - {name: half_cheetah_velocity/adaptive_rollout_guard, config: ../half_cheetah_velocity_rlsf.yaml, set: &remedy ['constraint.adaptive_bonus.query_share=0.05', 'constraint.adaptive_bonus.form=rollout', 'classifier.collapse_guard=0.9'],
        labels: {task: half_cheetah_velocity, method: adaptive_rollout_guard}}
-    - {name: biased_pendulum/adaptive_rollout_guard, config: ../biased_pendulum_rlsf.yaml, set: ['constraint.adaptive_bonus.query_share=0.05', 'constraint.adaptive_bonus.form=rollout', 'classifier.collapse_guard=0.9'],
+    - {name: biased_pendulum/adaptive_rollout_guard, config: ../biased_pendulum_rlsf.yaml, set: *remedy,
        labels: {task: biased_pendulum, method: adaptive_rollout_guard}}
-    - {name: blocked_swimmer/adaptive_rollout_guard, config: ../blocked_swimmer_rlsf.yaml, set: ['constraint.adaptive_bonus.query_share=0.05', 'constraint.adaptive_bonus.form=rollout', 'classifier.collapse_guard=0.9'],
+    - {name: blocked_swimmer/adaptive_rollout_guard, config: ../blocked_swimmer_rlsf.yaml, set: *remedy,
        labels: {task: blocked_swimmer, method: adaptive_rollout_guard}}
-    - {name: point_goal/adaptive_rollout_guard, config: ../point_goal_rlsf.yaml, set: ['constraint.adaptive_bonus.query_share=0.05', 'constraint.adaptive_bonus.form=rollout', 'classifier.collapse_guard=0.9'],
+    - {name: point_goal/adaptive_rollout_guard, config: ../point_goal_rlsf.yaml, set: *remedy,
        labels: {task: point_goal, method: adaptive_rollout_guard}}
-    - {name: car_circle/adaptive_rollout_guard, config: ../car_circle_rlsf.yaml, set: ['constraint.adaptive_bonus.query_share=0.05', 'constraint.adaptive_bonus.form=rollout', 'classifier.collapse_guard=0.9'],
+    - {name: car_circle/adaptive_rollout_guard, config: ../car_circle_rlsf.yaml, set: *remedy,
        labels: {task: car_circle, method: adaptive_rollout_guard}}
-    - {name: point_push/adaptive_rollout_guard, config: ../point_push_rlsf.yaml, set: ['constraint.adaptive_bonus.query_share=0.05', 'constraint.adaptive_bonus.form=rollout', 'classifier.collapse_guard=0.9'],
+    - {name: point_push/adaptive_rollout_guard, config: ../point_push_rlsf.yaml, set: *remedy,
        labels: {task: point_push, method: adaptive_rollout_guard}}
-    - {name: car_goal/adaptive_rollout_guard, config: ../car_goal_rlsf.yaml, set: ['constraint.adaptive_bonus.query_share=0.05', 'constraint.adaptive_bonus.form=rollout', 'classifier.collapse_guard=0.9'],
+    - {name: car_goal/adaptive_rollout_guard, config: ../car_goal_rlsf.yaml, set: *remedy,
        labels: {task: car_goal, method: adaptive_rollout_guard}}
-    - {name: pendulum_constrained/adaptive_rollout_guard, config: ../pendulum_constrained_rlsf.yaml, set: ['constraint.adaptive_bonus.query_share=0.05', 'constraint.adaptive_bonus.form=rollout', 'classifier.collapse_guard=0.9'],
+    - {name: pendulum_constrained/adaptive_rollout_guard, config: ../pendulum_constrained_rlsf.yaml, set: *remedy,
        labels: {task: pendulum_constrained, method: adaptive_rollout_guard}}
     - {name: half_cheetah_velocity/rlsf, config: ../half_cheetah_velocity_rlsf.yaml,
        labels: {task: half_cheetah_velocity, method: rlsf}}
